@@ -1,0 +1,169 @@
+"""Generalized cyclidic nets: a circular mesh, one frame, optional creases → cyclide patches.
+
+>>> from cyclidic_cad import primitives, CyclidicNet
+>>> mesh = primitives.torus(R=3.0, r=1.0, nu=8, nv=6, u_range=(0, 1.5), v_range=(0.3, 1.8))
+>>> net = CyclidicNet.natural(mesh)          # the torus' own frame
+>>> net.patches.weights.shape
+(48, 3, 3)
+"""
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from .creases import Crease, edge_angles
+from .errors import CyclidicInputError, MeshError
+from .frames import Frame, Transport, corner_frames
+from .mesh import QuadMesh
+from .patches import PatchSet, cyclide_control_nets
+from .tolerance import DEFAULT_TOLERANCE, Tolerance
+from .vectors import dot, unit
+
+__all__ = ["CyclidicNet"]
+
+
+class CyclidicNet:
+    """A generalized cyclidic net.
+
+    Parameters
+    ----------
+    mesh:
+        A circular quad mesh (checked: every face circular to ``tol.circularity``, no degenerate
+        edge, interior vertices of valence 4, consistent orientation).
+    frame:
+        The one :class:`~cyclidic_cad.frames.Frame` (normal + tangent at a vertex of a face).
+    creases:
+        :class:`~cyclidic_cad.creases.Crease` polylines with their angles.
+    tol:
+        The :class:`~cyclidic_cad.tolerance.Tolerance` used for every check.
+
+    Attributes
+    ----------
+    frames: (m, 3, 3) float
+        Corner-0 frame ``[t1 | t2 | n0]`` of every face.
+    edge_angle: (e,) float
+        Crease angle of every mesh edge (0 where smooth).
+    crease_of_edge: (e,) int
+        Index of the crease polyline an edge belongs to, -1 where none.
+    """
+
+    def __init__(self, mesh: QuadMesh, frame: Frame, creases=(), tol: Tolerance = DEFAULT_TOLERANCE):
+        if not isinstance(mesh, QuadMesh):
+            raise TypeError("mesh must be a QuadMesh")
+        self.mesh = mesh
+        self.frame = frame
+        self.creases = tuple(creases)
+        self.tol = tol
+        mesh.validate(tol, circular=True)
+        interior = np.ones(mesh.n_vertices, dtype=bool)
+        interior[mesh.boundary_vertices] = False
+        used = np.zeros(mesh.n_vertices, dtype=bool)
+        used[mesh.faces.reshape(-1)] = True
+        bad = np.nonzero(interior & used & (mesh.valence != 4))[0]
+        if bad.size:
+            raise MeshError(f"interior vertex {bad[0]} has valence {mesh.valence[bad[0]]}; every interior vertex of a"
+                            " cyclidic net must have valence 4", vertex=bad[0])
+        self.edge_angle, self.crease_of_edge = edge_angles(mesh, self.creases, tol)
+        self.seed_matrix = frame.matrix(mesh, tol)
+        self.transport = Transport(mesh, frame.face, frame.corner(mesh), self.edge_angle)
+        self.closure_error = self.transport.check_closure(self.seed_matrix, tol)
+        self.frames = self.transport.frames(self.seed_matrix)
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def natural(cls, mesh: QuadMesh, creases=(), tol: Tolerance = DEFAULT_TOLERANCE, face: int = 0) -> "CyclidicNet":
+        """The net whose frame at corner 0 of ``face`` is the one a smooth surface through the
+        mesh would have: normal from the quad's discrete normal at that corner, projected so that
+        it is consistent with the arcs (for a torus, sphere or surface of revolution grid this is
+        the primitive's own normal).  Use :func:`cyclidic_cad.fairness.fair` for the fairest."""
+        from .fairness import natural_frame
+        return cls(mesh, natural_frame(mesh, face), creases, tol)
+
+    def with_frame(self, frame: Frame) -> "CyclidicNet":
+        return CyclidicNet(self.mesh, frame, self.creases, self.tol)
+
+    def with_creases(self, creases) -> "CyclidicNet":
+        return CyclidicNet(self.mesh, self.frame, creases, self.tol)
+
+    # ------------------------------------------------------------------ derived geometry
+    @property
+    def t1(self) -> np.ndarray:
+        """``(m, 3)``: tangent at corner 0 of the arc towards corner 1."""
+        return self.frames[:, :, 0]
+
+    @property
+    def t2(self) -> np.ndarray:
+        """``(m, 3)``: tangent at corner 0 of the arc towards corner 3."""
+        return self.frames[:, :, 1]
+
+    @property
+    def n0(self) -> np.ndarray:
+        """``(m, 3)``: normal at corner 0."""
+        return self.frames[:, :, 2]
+
+    @cached_property
+    def corner_frames(self) -> np.ndarray:
+        """``(m, 4, 3, 3)``: ``[Tn | Tp | n]`` at every corner of every face."""
+        return corner_frames(self.mesh.quads, self.frames)
+
+    @property
+    def corner_normals(self) -> np.ndarray:
+        """``(m, 4, 3)``: the patch normal at each corner (differs across a crease)."""
+        return self.corner_frames[..., 2]
+
+    @cached_property
+    def patches(self) -> PatchSet:
+        """The exact cyclide patches (checked: no singular patch, positive weights reachable)."""
+        Q, e, f = cyclide_control_nets(self.mesh.quads, self.t1, self.t2)
+        return PatchSet(Q, e, f, self.tol).check()
+
+    @cached_property
+    def crease_edges(self) -> np.ndarray:
+        """``(k,) int``: indices of the mesh edges on creases."""
+        return np.nonzero(self.crease_of_edge >= 0)[0]
+
+    def edge_tangents(self) -> np.ndarray:
+        """``(e, 3)``: unit tangent of every edge's arc at its first vertex ``edges[:, 0]``,
+        pointing along the arc towards ``edges[:, 1]``."""
+        mesh = self.mesh
+        ef, es = mesh.edge_faces, mesh.edge_sides
+        use0 = ef[:, 0] >= 0
+        cf = self.corner_frames
+        out = np.empty((mesh.n_edges, 3))
+        # side 0 face runs lo -> hi: Tn at corner s; side 1 face runs hi -> lo: Tp at corner s+1
+        i0 = np.nonzero(use0)[0]
+        out[i0] = cf[ef[i0, 0], es[i0, 0], :, 0]
+        i1 = np.nonzero(~use0)[0]
+        out[i1] = cf[ef[i1, 1], (es[i1, 1] + 1) % 4, :, 1]
+        return out
+
+    def arc_angles(self) -> np.ndarray:
+        """``(e,)``: angle of every edge's arc (radians)."""
+        t = self.edge_tangents()
+        v = self.mesh.vertices
+        c = v[self.mesh.edges[:, 1]] - v[self.mesh.edges[:, 0]]
+        return 2.0 * np.arctan2(np.linalg.norm(np.cross(t, c), axis=1), dot(t, c))
+
+    def normal_jumps(self, samples: int = 9) -> tuple[np.ndarray, np.ndarray]:
+        """Measured angle between the two patches' normals along every interior edge.
+
+        Returns ``(edges (k,) int, angles (k, samples) float)``: on a smooth edge all zero (G1),
+        on a crease edge ``|phi|`` at every point (the crease is constant along the edge).
+        Each side is evaluated in its own parametrisation; the same point of the shared arc is
+        found through the exact Möbius reparametrisation between the two sides
+        (:meth:`PatchSet.shared_edge_ratio`), and the points are checked to coincide.
+        """
+        mesh = self.mesh
+        inner = mesh.interior_edges
+        ps = self.patches
+        X, sx = mesh.edge_faces[inner, 0], mesh.edge_sides[inner, 0]
+        Y, sy = mesh.edge_faces[inner, 1], mesh.edge_sides[inner, 1]
+        t = np.broadcast_to(np.linspace(0.0, 1.0, samples), (len(inner), samples))
+        rho = ps.shared_edge_ratio(X, sx, Y, sy)
+        tau = t / (t + rho[:, None] * (1.0 - t))      # Y's parameter, Y's side reversed
+        PX, NX = ps.side_samples(X, sx, t)
+        PY, NY = ps.side_samples(Y, sy, 1.0 - tau)
+        self.edge_point_mismatch = float(np.abs(PX - PY).max()) if len(inner) else 0.0
+        ang = np.arctan2(np.linalg.norm(np.cross(NX, NY), axis=-1), np.einsum("ijk,ijk->ij", NX, NY))
+        return inner, ang
