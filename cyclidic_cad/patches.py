@@ -37,6 +37,7 @@ __all__ = [
     "bernstein",
     "evaluate_homogeneous",
     "subdivide",
+    "standard_form",
 ]
 
 
@@ -122,6 +123,19 @@ def evaluate_homogeneous(Q, t, s, du: int = 0, dv: int = 0):
     bu = bernstein(t, du)
     bv = bernstein(s, dv)
     return np.einsum("ai,bj,...ijc->...abc", bu, bv, Q)
+
+
+def standard_form(Q):
+    """Reparametrise homogeneous Bézier nets ``Q: (..., 3, 3, 4)`` (Möbius maps of ``u`` and
+    ``v``) and rescale so that ``w00 = w20 = w02 = 1``: the same surface patch, the same corners,
+    the unique representative that two constructions of one patch can be compared by."""
+    Q = np.asarray(Q, dtype=float)
+    w = Q[..., 3]
+    rho = np.sqrt(w[..., 0, 0] / w[..., 2, 0])
+    sig = np.sqrt(w[..., 0, 0] / w[..., 0, 2])
+    i = np.arange(3)
+    fac = rho[..., None, None] ** i[:, None] * sig[..., None, None] ** i[None, :] / w[..., 0, 0][..., None, None]
+    return Q * fac[..., None]
 
 
 def subdivide(Q, nu: int, nv: int):

@@ -1,0 +1,46 @@
+"""Atomic file output: write to a temporary file beside the target, then rename.
+
+A reader (or a crash) never sees a half-written file.
+
+>>> import os, tempfile
+>>> from cyclidic_cad.atomic import atomic_path
+>>> d = tempfile.mkdtemp()
+>>> with atomic_path(os.path.join(d, "a.txt")) as tmp:
+...     _ = open(tmp, "w").write("hello")
+>>> open(os.path.join(d, "a.txt")).read(), sorted(os.listdir(d))
+('hello', ['a.txt'])
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+
+__all__ = ["atomic_path", "atomic_write_text"]
+
+
+@contextlib.contextmanager
+def atomic_path(path, suffix: str | None = None):
+    """Yield a temporary path in the target's directory; on success rename it onto ``path``,
+    on any exception remove it and leave ``path`` untouched."""
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    ext = suffix if suffix is not None else os.path.splitext(path)[1]
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=ext + ".part" if not ext else ext,
+                               dir=directory)
+    os.close(fd)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(tmp)
+        raise
+
+
+def atomic_write_text(path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
