@@ -1,0 +1,15 @@
+"""OpenCascade emission (the only part of cyclidic_cad that imports OCP).
+
+Exact faces (:mod:`.faces`), shells with shared topology and explicit creases (:mod:`.shells`),
+named groups of shapes written to STEP (XCAF: names, colours, layers, units), BREP, STL and GLB
+(:mod:`.export`, :mod:`.step`).
+
+>>> from cyclidic_cad import primitives, CyclidicNet
+>>> from cyclidic_cad.occ import build_shell
+>>> res = build_shell(CyclidicNet.natural(primitives.torus(nu=8, nv=6)))
+>>> len(res.faces), len(res.edges_by_mesh_edge)
+(48, 96)
+"""
+from .shells import CreaseEdge, NetShape, build_shell, model_tolerance
+
+__all__ = ["build_shell", "NetShape", "CreaseEdge", "model_tolerance"]
