@@ -1,0 +1,158 @@
+"""Core objects -> FreeCAD ``Part`` shapes (App side only: no GUI, no OCP).
+
+Every cyclide patch becomes one face on an exact ``Part.BSplineSurface`` (rational, degree 2 in
+both directions, the weights of :meth:`cyclidic_cad.PatchSet.nurbs`).  Every mesh edge becomes
+*one* ``Part.Edge`` on an exact rational quadratic arc, and both neighbouring faces are bounded
+by that same edge, so the shell is connected through shared edges by construction (no sewing):
+both sides see the identical arc.  ``Part.Face(surface, wire)`` leaves the p-curves of a
+non-planar surface to be computed; ``Shape.fix`` (ShapeFix) adds them and sets the
+same-parameter flags without replacing the shared edges.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+import FreeCAD
+import Part
+
+__all__ = ["vec", "bspline_surface", "bspline_curve", "side_curves", "net_shell", "mesh_shell",
+           "edge_vertex_pairs", "face_normal_angles", "crease_angles_measured"]
+
+#: working precision handed to ShapeFix (FreeCAD's model unit is the mm)
+FIX_PRECISION = 1e-9
+FIX_MAX_TOLERANCE = 1e-6
+
+
+def vec(p) -> "FreeCAD.Vector":
+    return FreeCAD.Vector(float(p[0]), float(p[1]), float(p[2]))
+
+
+def bspline_surface(ns) -> "Part.BSplineSurface":
+    """``ns``: a :class:`cyclidic_cad.NurbsSurface` -> rational ``Part.BSplineSurface``."""
+    nu, nv = ns.points.shape[:2]
+    poles = [[vec(ns.points[a, b]) for b in range(nv)] for a in range(nu)]
+    weights = [[float(ns.weights[a, b]) for b in range(nv)] for a in range(nu)]
+    s = Part.BSplineSurface()
+    s.buildFromPolesMultsKnots(poles, [int(m) for m in ns.u_mults], [int(m) for m in ns.v_mults],
+                               [float(k) for k in ns.u_knots], [float(k) for k in ns.v_knots],
+                               False, False, int(ns.u_degree), int(ns.v_degree), weights)
+    return s
+
+
+def bspline_curve(points, weights, knots, mults, degree: int = 2) -> "Part.BSplineCurve":
+    """``points: (n, 3)``, ``weights: (n,)`` (> 0) -> rational ``Part.BSplineCurve``."""
+    c = Part.BSplineCurve()
+    c.buildFromPolesMultsKnots([vec(p) for p in points], [int(m) for m in mults], [float(k) for k in knots],
+                               False, int(degree), [float(w) for w in weights])
+    return c
+
+
+def side_curves(ns):
+    """The four boundary curves of a NURBS patch, side ``k`` from corner ``k`` to ``k + 1``
+    (side 0 = ``v = 0``, 1 = ``u = 1``, 2 = ``v = 1`` reversed, 3 = ``u = 0`` reversed), each as
+    ``(points (n, 3), weights (n,), knots, mults)``: exactly the patch's own boundary."""
+    P, W = ns.points, ns.weights
+    rev = lambda k: (1.0 - np.asarray(k, dtype=float))[::-1]  # noqa: E731
+    return [
+        (P[:, 0], W[:, 0], ns.u_knots, ns.u_mults),
+        (P[-1, :], W[-1, :], ns.v_knots, ns.v_mults),
+        (P[::-1, -1], W[::-1, -1], rev(ns.u_knots), np.asarray(ns.u_mults)[::-1]),
+        (P[0, ::-1], W[0, ::-1], rev(ns.v_knots), np.asarray(ns.v_mults)[::-1]),
+    ]
+
+
+def net_shell(net, fix: bool = True):
+    """The net's patches as one ``Part.Shell`` with shared edges.
+
+    Returns ``(shell, faces, edges)``: ``faces[f]`` the face of patch ``f``, ``edges[e]`` the
+    ``Part.Edge`` of mesh edge ``e`` (its curve runs from ``mesh.edges[e, 0]`` to
+    ``mesh.edges[e, 1]``), both as they sit in the shell.
+    """
+    mesh = net.mesh
+    ps = net.patches
+    nurbs = [ps.nurbs(i) for i in range(len(ps))]
+    ef, es = mesh.edge_faces, mesh.edge_sides
+    edges = []
+    for e in range(mesh.n_edges):
+        # the face that runs the edge lo -> hi if there is one, else the other, reversed
+        if ef[e, 0] >= 0:
+            pts, w, k, m = side_curves(nurbs[ef[e, 0]])[es[e, 0]]
+        else:
+            pts, w, k, m = side_curves(nurbs[ef[e, 1]])[es[e, 1]]
+            pts, w, k, m = pts[::-1], w[::-1], (1.0 - np.asarray(k))[::-1], np.asarray(m)[::-1]
+        edges.append(bspline_curve(pts, w, k, m).toShape())
+    faces = []
+    for f in range(mesh.n_faces):
+        wire = Part.Wire([edges[e] for e in mesh.face_edges[f]])
+        faces.append(Part.Face(bspline_surface(nurbs[f]), wire))
+    shell = Part.Shell(faces)
+    if fix:
+        shell.fix(FIX_PRECISION, FIX_PRECISION, FIX_MAX_TOLERANCE)
+    return shell, list(shell.Faces), _match_edges(shell, mesh)
+
+
+def mesh_shell(mesh):
+    """A circular (hence planar-quad) mesh as a shell of planar faces with shared straight edges."""
+    V = [vec(p) for p in mesh.vertices]
+    edges = [Part.LineSegment(V[a], V[b]).toShape() for a, b in mesh.edges]
+    faces = [Part.Face(Part.Wire([edges[e] for e in fe])) for fe in mesh.face_edges]
+    return Part.Shell(faces)
+
+
+def edge_vertex_pairs(shape, vertices, tol: float):
+    """For each edge of ``shape``: the mesh vertex indices ``(a, b)`` (a < b) of its ends, or
+    ``None`` where an end is farther than ``tol`` from every vertex.  ``vertices: (n, 3)``."""
+    V = np.asarray(vertices, dtype=float)
+    out = []
+    for ed in shape.Edges:
+        ends = [ed.Vertexes[0].Point, ed.Vertexes[-1].Point]
+        ids = []
+        for p in ends:
+            d = np.linalg.norm(V - np.array([p.x, p.y, p.z]), axis=1)
+            i = int(np.argmin(d))
+            ids.append(i if d[i] <= tol else None)
+        if None in ids or ids[0] == ids[1]:
+            out.append(None)
+        else:
+            out.append((min(ids), max(ids)))
+    return out
+
+
+def _match_edges(shell, mesh):
+    pairs = edge_vertex_pairs(shell, mesh.vertices, 1e-7 * max(mesh.scale, 1.0))
+    shape_edges = shell.Edges
+    out = [None] * mesh.n_edges
+    for i, pr in enumerate(pairs):
+        if pr is not None:
+            e = mesh.edge_index(*pr)
+            out[e] = shape_edges[i]
+    return out
+
+
+def face_normal_angles(shell, edge, samples: int = 9):
+    """Angles (radians) between the normals of the two faces of ``shell`` that share ``edge``,
+    at ``samples`` points along it, measured on the FreeCAD faces (orientation included).
+    Returns ``(angles (samples,), signed (samples,))``; ``signed`` is positive where the
+    turn from the first face's normal to the second's is right-handed about the edge's tangent."""
+    faces = shell.ancestorsOfType(edge, Part.Face)
+    if len(faces) != 2:
+        raise ValueError(f"edge has {len(faces)} faces in the shell, expected 2")
+    a, b = faces
+    c = edge.Curve
+    t0, t1 = edge.ParameterRange
+    ang, sgn = [], []
+    for t in np.linspace(t0, t1, samples):
+        p = edge.valueAt(float(t))
+        tan = edge.tangentAt(float(t))
+        na = a.normalAt(*a.Surface.parameter(p))
+        nb = b.normalAt(*b.Surface.parameter(p))
+        cr = na.cross(nb)
+        ang.append(float(np.arctan2(cr.Length, na.dot(nb))))
+        sgn.append(float(np.arctan2(cr.dot(tan) / max(tan.Length, 1e-300), na.dot(nb))))
+    del c
+    return np.array(ang), np.array(sgn)
+
+
+def crease_angles_measured(shell, edges, samples: int = 9):
+    """``(k,)`` worst-case (max over samples) unsigned normal angle across each edge in ``edges``."""
+    return np.array([face_normal_angles(shell, ed, samples)[0].max() for ed in edges])
