@@ -182,12 +182,15 @@ def fair(net, *, include_tangent: bool = False, max_arc_angle: float = np.pi, st
 
 
 def _line_tangent(p_prev, a, p_next):
-    """Unit tangent at ``a`` of the circle through three points, towards ``p_next``."""
-    c, ax, r = circumcircles(p_prev, a, p_next)
-    if not np.all(np.isfinite(c)) or not np.isfinite(r):
-        return unit(p_next - a)
-    t = unit(np.cross(ax, a - c))
-    return t if dot(t, p_next - a) > 0 else -t
+    """Unit tangent at ``a`` of the circle through three points, towards ``p_next``.
+
+    Inverting about ``a`` maps the circle to a line parallel to its tangent at ``a``, through
+    the images ``a + u/|u|^2`` of the other two points: ``T ~ u/|u|^2 - w/|w|^2``.  Exact for
+    collinear points too (a straight line), with no centre at infinity to lose precision on.
+    """
+    u = np.asarray(p_next, dtype=float) - a
+    w = np.asarray(p_prev, dtype=float) - a
+    return unit(u / dot(u, u) - w / dot(w, w))
 
 
 def natural_frame(mesh: QuadMesh, face: int = 0) -> Frame:

@@ -249,6 +249,8 @@ class Transport:
         mesh = self.mesh
         F = self.frames(seed_matrix)
         inner = mesh.interior_edges
+        if not len(inner):
+            return inner, np.zeros(0)
         X = mesh.edge_faces[inner, 0]
         s = mesh.edge_sides[inner, 0]
         Y = mesh.face_adjacency[X, s]
