@@ -10,6 +10,11 @@ named groups of shapes written to STEP (XCAF: names, colours, layers, units), BR
 >>> len(res.faces), len(res.edges_by_mesh_edge)
 (48, 96)
 """
+from .export import Group, Model, as_model, export_brep, export_glb, export_stl, make_document
 from .shells import CreaseEdge, NetShape, build_shell, model_tolerance
+from .step import StepContents, export_step, read_step
 
-__all__ = ["build_shell", "NetShape", "CreaseEdge", "model_tolerance"]
+__all__ = [
+    "build_shell", "NetShape", "CreaseEdge", "model_tolerance", "Group", "Model", "as_model", "make_document",
+    "export_step", "read_step", "StepContents", "export_brep", "export_stl", "export_glb",
+]
