@@ -1,0 +1,389 @@
+"""Kernel-neutral solid descriptions: planar polyhedra, revolved members, node cylinders.
+
+Nothing here imports a CAD kernel.  A solid is described so that any B-rep kernel (OCCT through
+:mod:`cyclidic_cad.occ.solids`, FreeCAD's ``Part``) can build it without approximation:
+
+* :class:`PlanarSolids` — ``k`` polyhedra sharing one topology: ``vertices (k, nv, 3)``, face
+  loops (vertex indices, counter-clockwise seen from outside) and the exact plane of every face
+  ``planes (k, nf, 4)`` (``n . x = d``, ``n`` the unit outward normal).  Every vertex is the
+  intersection of three of the planes, so the faces are planar by construction.
+* :class:`MemberSet` — curved primary members: a rectangle in the meridian plane of a patch
+  boundary circle, revolved about the circle's axis by the arc's angle.  Its six faces are two
+  planes (the meridian planes at the ends, which contain the node axes) and four surfaces of
+  revolution of straight segments coplanar with the axis: exact cones, cylinders or planes,
+  listed with their parameters in :attr:`MemberSet.surfaces`.
+* :class:`NodeSet` — cylinders along node axes.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import CyclidicInputError
+
+__all__ = ["PlanarSolids", "MemberSet", "NodeSet", "FabricationError", "PANEL_FACES", "BEAM_FACES",
+           "intersect_planes", "polyhedron_volumes"]
+
+
+class FabricationError(CyclidicInputError):
+    """Fabrication parameters that give no valid solid (a beam too wide for its angle, a member
+    crossing its circle's axis ...); the message names the element."""
+
+
+#: faces of a panel: bottom, top, then the side over panel edge k (corner k -> k+1)
+PANEL_FACES = ((0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7))
+PANEL_FACE_NAMES = ("bottom", "top", "side0", "side1", "side2", "side3")
+#: faces of a beam (12 vertices: per end axis-bottom, axis-top, +side bottom/top, -side bottom/top)
+BEAM_FACES = ((1, 3, 9, 7, 11, 5), (0, 4, 10, 6, 8, 2), (2, 8, 9, 3), (4, 5, 11, 10),
+              (0, 2, 3, 1), (0, 1, 5, 4), (6, 7, 9, 8), (6, 10, 11, 7))
+BEAM_FACE_NAMES = ("top", "bottom", "side+", "side-", "end0+", "end0-", "end1+", "end1-")
+
+
+def intersect_planes(A, B, C):
+    """Points common to three planes each given as ``(..., 4)`` ``(n, d)`` -> ``(..., 3)``."""
+    M = np.stack([A[..., :3], B[..., :3], C[..., :3]], axis=-2)
+    rhs = np.stack([A[..., 3], B[..., 3], C[..., 3]], axis=-1)
+    return np.linalg.solve(M, rhs[..., None])[..., 0]
+
+
+def polyhedron_volumes(vertices, faces) -> np.ndarray:
+    """Volumes ``(k,)`` of polyhedra ``vertices (k, nv, 3)`` with outward face loops (fan
+    triangulation, divergence theorem)."""
+    vol = np.zeros(len(vertices))
+    for loop in faces:
+        p0 = vertices[:, loop[0]]
+        for a, b in zip(loop[1:-1], loop[2:]):
+            vol += np.einsum("ij,ij->i", p0, np.cross(vertices[:, a], vertices[:, b]))
+    return vol / 6.0
+
+
+def _plane(n, p):
+    n = n / np.linalg.norm(n, axis=-1, keepdims=True)
+    return np.concatenate([n, np.einsum("...i,...i->...", n, p)[..., None]], axis=-1)
+
+
+@dataclass
+class PlanarSolids:
+    """``k`` polyhedra with one topology.
+
+    ``vertices: (k, nv, 3)``; ``faces``: loops of vertex indices (outward, counter-clockwise);
+    ``planes: (k, nf, 4)`` exact face planes ``n . x = d``; ``names``: one per solid;
+    ``face_names``: one per face loop; ``data``: per-solid numeric columns for the cutting list.
+    """
+
+    kind: str
+    names: list
+    vertices: np.ndarray
+    faces: tuple
+    planes: np.ndarray
+    face_names: tuple = ()
+    data: dict | None = None
+
+    def __len__(self) -> int:
+        return len(self.vertices)
+
+    def volumes(self) -> np.ndarray:
+        """``(k,)``: volume of every solid (positive for a valid, outward-oriented solid)."""
+        return polyhedron_volumes(self.vertices, self.faces)
+
+    def planarity(self) -> np.ndarray:
+        """``(k,)``: largest distance of a face's vertices from its plane, divided by the solid's
+        diameter."""
+        out = np.zeros(len(self))
+        for fi, loop in enumerate(self.faces):
+            p = self.vertices[:, list(loop)]
+            pl = self.planes[:, fi]
+            d = np.abs(np.einsum("kvi,ki->kv", p, pl[:, :3]) - pl[:, 3:4])
+            out = np.maximum(out, d.max(axis=1))
+        diam = np.linalg.norm(self.vertices.max(axis=1) - self.vertices.min(axis=1), axis=1)
+        return out / diam
+
+    def face_loops(self, i: int) -> list:
+        """Solid ``i`` as a list of faces, each a ``(n, 3)`` array of its corners (outward)."""
+        return [self.vertices[i, list(loop)] for loop in self.faces]
+
+    def subset(self, idx) -> "PlanarSolids":
+        idx = np.asarray(idx)
+        data = None if self.data is None else {k: np.asarray(v)[idx] for k, v in self.data.items()}
+        return PlanarSolids(self.kind, [self.names[i] for i in idx], self.vertices[idx], self.faces,
+                            self.planes[idx], self.face_names, data)
+
+
+# ---------------------------------------------------------------------- panels
+def panel_solids(base, axes, lower: float, upper: float, gap: float = 0.0, names=None) -> PlanarSolids:
+    """Panels between the vertex offsets ``lower < upper`` of base panels ``base (k, 4, 3)``
+    with corner axes ``axes (k, 4, 3)``; ``gap``: joint width between neighbouring panels (each
+    side face moves ``gap / 2`` inwards, parallel to the plane through the panel edge and its
+    two node axes).
+
+    The top and bottom faces are the offset panels (planar and parallel to the base panel); the
+    side faces lie in the beams' central planes (shifted by the half gap).
+    """
+    if not upper > lower:
+        raise FabricationError(f"panel offsets must satisfy lower < upper, got {lower}, {upper}",
+                               parameter="panel_thickness")
+    base = np.asarray(base, dtype=float)
+    axes = np.asarray(axes, dtype=float)
+    k = len(base)
+    nrm = np.cross(base[:, 2] - base[:, 0], base[:, 3] - base[:, 1])
+    planes = np.empty((k, 6, 4))
+    for fi, d, sgn in ((0, lower, -1.0), (1, upper, 1.0)):
+        q = base + d * axes
+        n = sgn * nrm
+        n = n / np.linalg.norm(n, axis=1, keepdims=True)
+        planes[:, fi, :3] = n
+        planes[:, fi, 3] = np.einsum("kvi,ki->k", q, n) / 4.0
+    for s in range(4):
+        a, b = base[:, s], base[:, (s + 1) % 4]
+        n = np.cross(b - a, axes[:, s] + axes[:, (s + 1) % 4])
+        pl = _plane(n, a)
+        pl[:, 3] -= 0.5 * gap
+        planes[:, 2 + s] = pl
+    V = np.empty((k, 8, 3))
+    for c in range(4):
+        prev_side, next_side = 2 + (c - 1) % 4, 2 + c
+        V[:, c] = intersect_planes(planes[:, 0], planes[:, prev_side], planes[:, next_side])
+        V[:, 4 + c] = intersect_planes(planes[:, 1], planes[:, prev_side], planes[:, next_side])
+    names = names if names is not None else [f"panel_{i}" for i in range(k)]
+    ps = PlanarSolids("panel", list(names), V, PANEL_FACES, planes, PANEL_FACE_NAMES)
+    vol = ps.volumes()
+    bad = np.nonzero(~(vol > 0))[0]
+    if bad.size:
+        raise FabricationError(f"panel {ps.names[bad[0]]} has no positive volume (joint gap {gap} too wide for it?)",
+                               parameter="joint_gap")
+    top = V[:, 4:]
+    ps.data = {"area": 0.5 * np.linalg.norm(np.cross(base[:, 2] - base[:, 0], base[:, 3] - base[:, 1]), axis=1),
+               "top_area": 0.5 * np.linalg.norm(np.cross(top[:, 2] - top[:, 0], top[:, 3] - top[:, 1]), axis=1),
+               "thickness": np.full(k, upper - lower), "volume": vol,
+               **{f"edge{s}": np.linalg.norm(base[:, (s + 1) % 4] - base[:, s], axis=1) for s in range(4)}}
+    return ps
+
+
+# ---------------------------------------------------------------------- beams
+def _perp_basis(a):
+    """Deterministic unit ``e1 ⟂ a`` and ``e2 = a x e1`` for unit axes ``a (n, 3)``."""
+    ref = np.where(np.abs(a[:, :1]) < 0.9, np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
+    e1 = np.cross(a, ref)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    return e1, np.cross(a, e1)
+
+
+def beam_solids(p0, p1, a0, a1, key0, key1, lower: float, upper: float, width: float, joint: str = "mitre",
+                names=None) -> PlanarSolids:
+    """Straight beams on edges ``p0 -> p1 (k, 3)`` with node axes ``a0, a1 (k, 3)``.
+
+    The central plane holds the edge and both axes; the beam spans ``[lower, upper]`` along the
+    axes (top and bottom faces contain the offset edges and the central plane's normal), has
+    ``width`` symmetric about the central plane, and ends in planes containing the node axes.
+    ``joint="mitre"``: at a node the end of each half of the beam is the plane through the axis
+    that bisects the angle (about the axis) to the next beam on that side sharing the same axis
+    (``key0``/``key1`` identify the axes), so neighbouring beams meet in common planes; where
+    there is no neighbour within 180 degrees, and with ``joint="square"``, the end plane
+    contains the axis and the central plane's normal.
+    """
+    if joint not in ("mitre", "square"):
+        raise FabricationError(f"beam joint must be 'mitre' or 'square', got {joint!r}", parameter="beam_joint")
+    if not (upper > lower and width > 0):
+        raise FabricationError(f"beams need height > 0 and width > 0 (got {upper - lower}, {width})",
+                               parameter="beam_height")
+    p0, p1, a0, a1 = (np.asarray(x, dtype=float) for x in (p0, p1, a0, a1))
+    k = len(p0)
+    e = p1 - p0
+    L = np.linalg.norm(e, axis=1)
+    eh = e / L[:, None]
+    c = np.cross(eh, a0 + a1)
+    c /= np.linalg.norm(c, axis=1, keepdims=True)
+    B0, B1 = p0 + lower * a0, p1 + lower * a1
+    T0, T1 = p0 + upper * a0, p1 + upper * a1
+    planes = np.empty((k, 8, 4))
+    planes[:, 0] = _plane(np.cross(c, T1 - T0), T0)
+    planes[:, 1] = _plane(-np.cross(c, B1 - B0), B0)
+    planes[:, 2] = np.concatenate([c, (np.einsum("ij,ij->i", c, p0) + 0.5 * width)[:, None]], axis=1)
+    planes[:, 3] = np.concatenate([-c, (-np.einsum("ij,ij->i", c, p0) + 0.5 * width)[:, None]], axis=1)
+    # ---- end planes
+    P = np.r_[p0, p1]
+    A = np.r_[a0, a1]
+    D = np.r_[eh, -eh]                      # along the beam, away from the node
+    Cc = np.r_[c, c]
+    keys = np.r_[np.asarray(key0), np.asarray(key1)]
+    Dp = D - np.einsum("ij,ij->i", D, A)[:, None] * A
+    Dp /= np.linalg.norm(Dp, axis=1, keepdims=True)
+    Q = np.cross(A, Dp)                      # Dp turned +90 degrees about the axis
+    sgn = np.sign(np.einsum("ij,ij->i", Q, Cc))  # +1: the beam's + side is counter-clockwise
+    e1, e2 = _perp_basis(A)
+    theta = np.arctan2(np.einsum("ij,ij->i", Dp, e2), np.einsum("ij,ij->i", Dp, e1))
+    n2 = 2 * k
+    gap_ccw = np.full(n2, 2 * np.pi)
+    gap_cw = np.full(n2, 2 * np.pi)
+    if joint == "mitre":
+        order = np.lexsort((theta, keys))
+        ks, th = keys[order], theta[order]
+        start = np.r_[True, ks[1:] != ks[:-1]]
+        gid = np.cumsum(start) - 1
+        gstart = np.nonzero(start)[0]
+        gsize = np.diff(np.r_[gstart, n2])
+        pos = np.arange(n2) - gstart[gid]
+        nxt = gstart[gid] + (pos + 1) % gsize[gid]
+        prv = gstart[gid] + (pos - 1) % gsize[gid]
+        gc = np.mod(th[nxt] - th, 2 * np.pi)
+        gw = np.mod(th - th[prv], 2 * np.pi)
+        single = gsize[gid] == 1
+        gc[single] = 2 * np.pi
+        gw[single] = 2 * np.pi
+        gap_ccw[order] = gc
+        gap_cw[order] = gw
+    gap_plus = np.where(sgn > 0, gap_ccw, gap_cw)
+    gap_minus = np.where(sgn > 0, gap_cw, gap_ccw)
+    half = []
+    end_planes = []
+    for gapv, side in ((gap_plus, 1.0), (gap_minus, -1.0)):
+        beta = 0.5 * np.minimum(gapv, np.pi)
+        m = np.cos(beta)[:, None] * Dp + (side * sgn * np.sin(beta))[:, None] * Q
+        n = np.cross(A, m)
+        n *= -np.sign(np.einsum("ij,ij->i", n, D))[:, None]
+        end_planes.append(_plane(n, P))
+        half.append(beta)
+    planes[:, 4], planes[:, 5] = end_planes[0][:k], end_planes[1][:k]
+    planes[:, 6], planes[:, 7] = end_planes[0][k:], end_planes[1][k:]
+    V = np.empty((k, 12, 3))
+    V[:, 0], V[:, 1], V[:, 6], V[:, 7] = B0, T0, B1, T1
+    for base, ep, em in ((0, 4, 5), (6, 6, 7)):
+        V[:, base + 2] = intersect_planes(planes[:, 1], planes[:, 2], planes[:, ep])
+        V[:, base + 3] = intersect_planes(planes[:, 0], planes[:, 2], planes[:, ep])
+        V[:, base + 4] = intersect_planes(planes[:, 1], planes[:, 3], planes[:, em])
+        V[:, base + 5] = intersect_planes(planes[:, 0], planes[:, 3], planes[:, em])
+    names = names if names is not None else [f"beam_{i}" for i in range(k)]
+    bs = PlanarSolids("beam", list(names), V, BEAM_FACES, planes, BEAM_FACE_NAMES)
+    run = np.stack([np.einsum("ij,ij->i", V[:, 6 + i] - V[:, i], eh) for i in (2, 3, 4, 5)], axis=1)
+    bad = np.nonzero(~np.all(run > 0, axis=1))[0]
+    if bad.size:
+        raise FabricationError(
+            f"beam {bs.names[bad[0]]} (length {L[bad[0]]:.4g}) is too short for its width {width} at its mitred ends "
+            f"({bad.size} beams): use a smaller beam width, joint='square', or fewer panels", parameter="beam_width")
+    vol = bs.volumes()
+    bad = np.nonzero(~(vol > 0))[0]
+    if bad.size:
+        raise FabricationError(f"beam {bs.names[bad[0]]} has no positive volume", parameter="beam_width")
+    mitre = np.degrees(np.pi / 2 - np.stack(half, axis=1))  # cut angle from square, per end and side
+    bs.data = {"length": L, "overall_length": run.max(axis=1) + 0.0, "height": np.full(k, upper - lower),
+               "width": np.full(k, float(width)), "volume": vol,
+               "mitre0_plus": mitre[:k, 0], "mitre0_minus": mitre[:k, 1],
+               "mitre1_plus": mitre[k:, 0], "mitre1_minus": mitre[k:, 1]}
+    # overall length: longest distance along the edge between the two ends
+    proj = np.einsum("kvi,ki->kv", V - p0[:, None], eh)
+    bs.data["overall_length"] = proj.max(axis=1) - proj.min(axis=1)
+    return bs
+
+
+# ---------------------------------------------------------------------- members
+@dataclass
+class MemberSet:
+    """Curved members: ``profile (k, 4, 3)`` rectangles (counter-clockwise seen from the side the
+    revolution moves to), revolved about the line ``axis_point (k, 3)``, ``axis_dir (k, 3)`` by
+    ``angle (k,)`` radians (right-hand rule).  A straight boundary arc (``angle == 0``) gives a
+    prism: the profile extruded by ``extrusion (k, 3)``.
+
+    ``surfaces[i]``: the six faces of member ``i`` as dicts: ``{"type": "plane", "point", "normal"}``
+    for the two end (meridian) planes and the revolved segments perpendicular to the axis, ``{"type":
+    "cone", "location", "axis", "radius", "semi_angle"}`` (radius at ``location``, the radius
+    grows as ``radius + z tan(semi_angle)`` along ``axis``) and ``{"type": "cylinder", ...}``.
+    """
+
+    names: list
+    profile: np.ndarray
+    axis_point: np.ndarray
+    axis_dir: np.ndarray
+    angle: np.ndarray
+    extrusion: np.ndarray
+    surfaces: list
+    data: dict
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+
+def _classify_segment(p, q, C, A, eps):
+    """Surface swept by segment ``p -> q`` (coplanar with the axis ``(C, A)``) rotating about it."""
+    zp, zq = np.dot(p - C, A), np.dot(q - C, A)
+    rp = np.linalg.norm((p - C) - zp * A)
+    rq = np.linalg.norm((q - C) - zq * A)
+    dz, dr = zq - zp, rq - rp
+    ln = np.hypot(dz, dr)
+    loc = C + zp * A
+    if abs(dz) <= eps * ln:
+        return {"type": "plane", "point": loc, "normal": A.copy()}
+    if abs(dr) <= eps * ln:
+        return {"type": "cylinder", "location": loc, "axis": A.copy(), "radius": rp}
+    return {"type": "cone", "location": loc, "axis": A.copy(), "radius": rp, "semi_angle": float(np.arctan(dr / dz))}
+
+
+def member_set(x0, x1, t0, n0, centre, axis, angle, lower: float, upper: float, width: float, names, eps: float):
+    """Members along circle arcs ``x0 -> x1`` (tangent ``t0`` and node axis ``n0`` at ``x0``;
+    circle ``centre``, unit ``axis`` (right-handed from ``x0`` to ``x1``), ``angle``)."""
+    k = len(x0)
+    b = np.cross(t0, n0)
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    h = 0.5 * width
+    prof = np.stack([x0 + lower * n0 - h * b, x0 + lower * n0 + h * b, x0 + upper * n0 + h * b,
+                     x0 + upper * n0 - h * b], axis=1)
+    # counter-clockwise about t0 (the direction of motion)
+    nrm = np.cross(prof[:, 1] - prof[:, 0], prof[:, 2] - prof[:, 1])
+    flip = np.einsum("ij,ij->i", nrm, t0) < 0
+    prof[flip] = prof[flip][:, ::-1]
+    surfaces = []
+    extr = np.zeros((k, 3))
+    radius = np.full(k, np.inf)
+    for i in range(k):
+        if angle[i] == 0.0:
+            extr[i] = x1[i] - x0[i]
+            d = extr[i] / np.linalg.norm(extr[i])
+            s = [{"type": "plane", "point": prof[i, 0].copy(), "normal": -d},
+                 {"type": "plane", "point": x1[i] + (prof[i, 0] - x0[i]), "normal": d}]
+            for j in range(4):
+                p, q = prof[i, j], prof[i, (j + 1) % 4]
+                nn = np.cross(q - p, d)
+                s.append({"type": "plane", "point": p.copy(), "normal": nn / np.linalg.norm(nn)})
+            surfaces.append(s)
+            continue
+        C, A = centre[i], axis[i]
+        rel = prof[i] - C
+        z = rel @ A
+        rad = rel - z[:, None] * A
+        rr = np.linalg.norm(rad, axis=1)
+        ref = x0[i] - C - np.dot(x0[i] - C, A) * A
+        if np.any(rad @ ref <= 0) or np.any(rr <= eps * np.linalg.norm(ref)):
+            raise FabricationError(f"member {names[i]}: its cross-section reaches the axis of its circle (radius "
+                                   f"{np.linalg.norm(ref):.4g}); use a smaller member height/width or offset",
+                                   parameter="member_height")
+        radius[i] = np.linalg.norm(ref)
+        m0 = np.cross(A, ref)
+        m0 /= np.linalg.norm(m0)
+        ca, sa = np.cos(angle[i]), np.sin(angle[i])
+        r1 = ca * ref + sa * np.cross(A, ref)
+        m1 = np.cross(A, r1) / np.linalg.norm(r1)
+        s = [{"type": "plane", "point": x0[i].copy(), "normal": -m0},
+             {"type": "plane", "point": x1[i].copy(), "normal": m1}]
+        for j in range(4):
+            s.append(_classify_segment(prof[i, j], prof[i, (j + 1) % 4], C, A, eps))
+        surfaces.append(s)
+    arc_len = np.where(angle > 0, radius * angle, np.linalg.norm(x1 - x0, axis=1))
+    data = {"arc_length": arc_len, "radius": radius, "angle_deg": np.degrees(angle),
+            "height": np.full(k, upper - lower), "width": np.full(k, float(width))}
+    return MemberSet(list(names), prof, np.asarray(centre, dtype=float), np.asarray(axis, dtype=float),
+                     np.asarray(angle, dtype=float), extr, surfaces, data)
+
+
+# ---------------------------------------------------------------------- nodes
+@dataclass
+class NodeSet:
+    """Cylinders: base centre ``base (k, 3)``, unit ``axis (k, 3)``, ``radius``, ``height``."""
+
+    names: list
+    base: np.ndarray
+    axis: np.ndarray
+    radius: float
+    height: float
+
+    def __len__(self) -> int:
+        return len(self.names)

@@ -1,0 +1,202 @@
+"""OpenCascade solids of a fabrication model (panels, beams, curved members, nodes).
+
+The geometry comes from :mod:`cyclidic_cad.fabrication` (pure numpy); this module only builds
+B-reps from its kernel-neutral descriptions:
+
+* planar solids (panels, beams) directly with ``BRep_Builder``: one vertex per corner, one
+  straight edge per pair of corners shared by its two faces, one ``Geom_Plane`` per face (the
+  exact plane of the description, outward), wires oriented counter-clockwise about it — no
+  sewing, no healing;
+* curved members by revolving the planar rectangular profile about the circle's axis
+  (``BRepPrimAPI_MakeRevol``): the revolved straight segments are exact cones, cylinders or
+  planes;
+* nodes as ``BRepPrimAPI_MakeCylinder``.
+
+:func:`fabrication_groups` gives the ``panels``, ``beams``, ``members`` and ``nodes`` groups of an
+:class:`~cyclidic_cad.occ.export.Model` (stable names, colours, layers) for
+:func:`~cyclidic_cad.occ.step.export_step`.
+
+>>> from cyclidic_cad import primitives, CyclidicNet
+>>> from cyclidic_cad.fabrication import FabricationSpec, fabricate
+>>> from cyclidic_cad.occ.solids import planar_solid, is_valid
+>>> net = CyclidicNet.natural(primitives.torus(R=3, r=1, nu=6, nv=4, u_range=(0, 2), v_range=(0, 2)))
+>>> fm = fabricate(net, FabricationSpec(counts=2))
+>>> all(is_valid(planar_solid(fm.beams, i)) for i in range(5))
+True
+"""
+from __future__ import annotations
+
+import numpy as np
+from OCP.BRep import BRep_Builder
+from OCP.BRepAdaptor import BRepAdaptor_Surface
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepGProp import BRepGProp
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism, BRepPrimAPI_MakeRevol
+from OCP.Geom import Geom_Line, Geom_Plane
+from OCP.GeomAbs import (GeomAbs_BezierSurface, GeomAbs_BSplineSurface, GeomAbs_Cone, GeomAbs_Cylinder,
+                         GeomAbs_Plane, GeomAbs_Sphere, GeomAbs_SurfaceOfRevolution, GeomAbs_Torus)
+from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Vec
+from OCP.GProp import GProp_GProps
+from OCP.TopAbs import TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_Solid, TopoDS_Vertex, TopoDS_Wire
+
+from ..fabrication.model import COLORS, FabricationModel
+from ..fabrication.solids import MemberSet, NodeSet, PlanarSolids
+from .export import Group
+
+__all__ = ["planar_solid", "planar_solids", "member_solid", "member_solids", "node_solid", "node_solids",
+           "fabrication_groups", "export_fabrication_step", "is_valid", "volume", "face_types", "SURFACE_TYPES"]
+
+SURFACE_TYPES = {GeomAbs_Plane: "plane", GeomAbs_Cylinder: "cylinder", GeomAbs_Cone: "cone",
+                 GeomAbs_Sphere: "sphere", GeomAbs_Torus: "torus", GeomAbs_BezierSurface: "bezier",
+                 GeomAbs_BSplineSurface: "bspline", GeomAbs_SurfaceOfRevolution: "revolution"}
+
+
+def _tolerance(points) -> float:
+    """Edge/vertex tolerance for a solid: 1e-9 of its size (at least OCCT's 1e-7 confusion)."""
+    return max(1e-7, 1e-9 * float(np.ptp(points, axis=0).max()))
+
+
+def _planar(V, faces, planes, tol) -> TopoDS_Solid:
+    B = BRep_Builder()
+    verts = []
+    for x, y, z in V.tolist():
+        vx = TopoDS_Vertex()
+        B.MakeVertex(vx, gp_Pnt(x, y, z), tol)
+        verts.append(vx)
+    edges = {}
+    Vl = V.tolist()
+    for loop in faces:
+        n = len(loop)
+        for k in range(n):
+            a, b = loop[k], loop[(k + 1) % n]
+            key = (a, b) if a < b else (b, a)
+            if key in edges:
+                continue
+            p, q = Vl[key[0]], Vl[key[1]]
+            d = (q[0] - p[0], q[1] - p[1], q[2] - p[2])
+            length = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) ** 0.5
+            E = TopoDS_Edge()
+            B.MakeEdge(E, Geom_Line(gp_Pnt(*p), gp_Dir(*d)), tol)
+            B.Add(E, verts[key[0]].Oriented(TopAbs_FORWARD))
+            B.Add(E, verts[key[1]].Oriented(TopAbs_REVERSED))
+            B.Range(E, 0.0, length)
+            edges[key] = E
+    shell = TopoDS_Shell()
+    B.MakeShell(shell)
+    for loop, (nx, ny, nz, dd) in zip(faces, planes.tolist()):
+        W = TopoDS_Wire()
+        B.MakeWire(W)
+        n = len(loop)
+        for k in range(n):
+            a, b = loop[k], loop[(k + 1) % n]
+            if a < b:
+                B.Add(W, edges[(a, b)])
+            else:
+                B.Add(W, edges[(b, a)].Reversed())
+        W.Closed(True)
+        F = TopoDS_Face()
+        B.MakeFace(F, Geom_Plane(gp_Pnt(nx * dd, ny * dd, nz * dd), gp_Dir(nx, ny, nz)), tol)
+        B.Add(F, W)
+        B.Add(shell, F)
+    shell.Closed(True)
+    S = TopoDS_Solid()
+    B.MakeSolid(S)
+    B.Add(S, shell)
+    return S
+
+
+def planar_solid(solids: PlanarSolids, i: int) -> TopoDS_Solid:
+    """Solid ``i`` of a :class:`PlanarSolids` (panels or beams)."""
+    V = solids.vertices[i]
+    return _planar(V, solids.faces, solids.planes[i], _tolerance(V))
+
+
+def planar_solids(solids: PlanarSolids) -> list:
+    """All solids of a :class:`PlanarSolids`."""
+    if solids is None:
+        return []
+    tol = _tolerance(solids.vertices.reshape(-1, 3)) if len(solids) else 1e-7
+    return [_planar(solids.vertices[i], solids.faces, solids.planes[i], tol) for i in range(len(solids))]
+
+
+def member_solid(members: MemberSet, i: int):
+    """Member ``i``: its rectangular profile revolved about its circle's axis (or extruded
+    along a straight boundary)."""
+    P = members.profile[i]
+    poly = BRepBuilderAPI_MakePolygon()
+    for x, y, z in P.tolist():
+        poly.Add(gp_Pnt(x, y, z))
+    poly.Close()
+    face = BRepBuilderAPI_MakeFace(poly.Wire(), True).Face()
+    if members.angle[i] == 0.0:
+        return BRepPrimAPI_MakePrism(face, gp_Vec(*members.extrusion[i].tolist())).Shape()
+    ax = gp_Ax1(gp_Pnt(*members.axis_point[i].tolist()), gp_Dir(*members.axis_dir[i].tolist()))
+    mk = BRepPrimAPI_MakeRevol(face, ax, float(members.angle[i]), True)
+    return mk.Shape()
+
+
+def member_solids(members: MemberSet | None) -> list:
+    return [] if members is None else [member_solid(members, i) for i in range(len(members))]
+
+
+def node_solid(nodes: NodeSet, i: int):
+    ax = gp_Ax2(gp_Pnt(*nodes.base[i].tolist()), gp_Dir(*nodes.axis[i].tolist()))
+    return BRepPrimAPI_MakeCylinder(ax, nodes.radius, nodes.height).Shape()
+
+
+def node_solids(nodes: NodeSet | None) -> list:
+    return [] if nodes is None else [node_solid(nodes, i) for i in range(len(nodes))]
+
+
+# ---------------------------------------------------------------------- checks
+def is_valid(shape) -> bool:
+    """``BRepCheck_Analyzer`` verdict."""
+    return bool(BRepCheck_Analyzer(shape).IsValid())
+
+
+def volume(shape) -> float:
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
+    return float(props.Mass())
+
+
+def face_types(shape) -> list:
+    """Surface type names of the faces of ``shape`` as OCCT sees them (``BRepAdaptor_Surface``)."""
+    out = []
+    ex = TopExp_Explorer(shape, TopAbs_FACE)
+    while ex.More():
+        t = BRepAdaptor_Surface(TopoDS.Face_s(ex.Current())).GetType()
+        out.append(SURFACE_TYPES.get(t, str(t)))
+        ex.Next()
+    return out
+
+
+# ---------------------------------------------------------------------- groups and STEP
+def fabrication_groups(model: FabricationModel, colors: dict | None = None, layers: dict | None = None) -> list:
+    """The ``panels``, ``beams``, ``members`` and ``nodes`` groups (those the model has) with
+    their stable names, colours and layers."""
+    colors = {**COLORS, **(colors or {})}
+    layers = layers or {}
+    groups = []
+    for name, shapes, names in (
+            ("panels", planar_solids(model.panels), model.panels.names if model.panels is not None else []),
+            ("beams", planar_solids(model.beams), model.beams.names if model.beams is not None else []),
+            ("members", member_solids(model.members), model.members.names if model.members is not None else []),
+            ("nodes", node_solids(model.nodes), model.nodes.names if model.nodes is not None else [])):
+        if shapes:
+            groups.append(Group(name, shapes, color=colors[name], layer=layers.get(name, name), names=list(names)))
+    return groups
+
+
+def export_fabrication_step(path, model: FabricationModel, name: str = "fabrication", surface=None,
+                            unit: str = "m", **kw) -> str:
+    """Write the fabrication model (optionally with the surface groups of a
+    :class:`~cyclidic_cad.occ.shells.NetShape`) to STEP: product tree ``name`` -> groups
+    ``panels``, ``beams``, ``members``, ``nodes`` -> one named, coloured part per solid."""
+    from .export import Model
+    from .step import export_step
+    groups = (list(surface.groups()) if surface is not None else []) + fabrication_groups(model)
+    return export_step(path, Model(name, groups), unit=unit, **kw)
