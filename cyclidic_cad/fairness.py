@@ -36,11 +36,13 @@ def arc_energy(alpha, d):
 class FairnessEnergy:
     """``F(theta, lambda[, psi])`` of a net's mesh and creases, for seeds at one face corner.
 
-    ``theta, lambda``: spherical angles of the seed normal; ``psi``: rotation of the seed tangent
-    about the normal from the default chord rule.
+    ``theta, lambda``: spherical angles of the seed normal; the seed tangent is
+    ``reference_tangent`` projected onto the tangent plane (by default the chord of the seed
+    edge: the paper's rule), turned by ``psi`` about the normal.
     """
 
-    def __init__(self, mesh: QuadMesh, transport: Transport, seed_face: int, seed_corner: int):
+    def __init__(self, mesh: QuadMesh, transport: Transport, seed_face: int, seed_corner: int,
+                 reference_tangent=None):
         self.mesh = mesh
         self.transport = transport
         self.seed_face = int(seed_face)
@@ -60,11 +62,18 @@ class FairnessEnergy:
         self.d = np.linalg.norm(chord, axis=1)
         self.g = np.einsum("eji,ej->ei", G, chord / self.d[:, None])  # G^T e_hat
         self._vertex = int(mesh.faces[seed_face, seed_corner])
+        q = mesh.quads[seed_face]
+        chord = q[(seed_corner + 1) % 4] - q[seed_corner]
+        self.reference_tangent = unit(chord if reference_tangent is None else np.asarray(reference_tangent, float))
 
     def seed(self, x) -> np.ndarray:
         """Seed corner frame ``(3, 3)`` for parameters ``x = (theta, lambda[, psi])``."""
         n = spherical_normal(x[0], x[1])
-        t = _default_tangent(self.mesh, self.seed_face, self.seed_corner, n)
+        r = self.reference_tangent
+        t = r - dot(r, n) * n
+        if dot(t, t) < 1e-24:
+            t = _default_tangent(self.mesh, self.seed_face, self.seed_corner, n)
+        t = unit(t)
         if len(x) > 2:
             t = np.cos(x[2]) * t + np.sin(x[2]) * np.cross(n, t)
         return np.stack([t, np.cross(n, t), n], axis=1)
@@ -113,7 +122,9 @@ def fair(net, *, include_tangent: bool = False, max_arc_angle: float = np.pi, st
         Mesh, creases and the starting frame (its face and vertex are kept).
     include_tangent:
         Also optimise the tangent's rotation ``psi`` (3 degrees of freedom); by default only the
-        paper's two spherical angles, the tangent following the chord rule.
+        paper's two spherical angles, the tangent following the starting frame's tangent
+        projected onto each candidate tangent plane (for a frame given without a tangent, that
+        is the paper's chord rule).
     max_arc_angle:
         Every arc must stay below this angle (radians); penalised during the search.
     starts:
@@ -128,7 +139,7 @@ def fair(net, *, include_tangent: bool = False, max_arc_angle: float = np.pi, st
     mesh = net.mesh
     tr = net.transport
     corner = net.frame.corner(mesh)
-    E = FairnessEnergy(mesh, tr, net.frame.face, corner)
+    E = FairnessEnergy(mesh, tr, net.frame.face, corner, reference_tangent=net.seed_matrix[:, 0])
     alpha_max = 0.5 * max_arc_angle
     cos_max = np.cos(alpha_max)
     scale = float(np.sum(1.0 / E.d))
@@ -153,14 +164,10 @@ def fair(net, *, include_tangent: bool = False, max_arc_angle: float = np.pi, st
             val += 1e3 * scale * float(np.sum(mis ** 2))
         return val
 
+    # x0 reproduces the starting frame exactly (its tangent is the reference)
     x0 = _angles_of(net.seed_matrix)
     if include_tangent:
-        t_rule = _default_tangent(mesh, net.frame.face, corner, net.seed_matrix[:, 2])
-        t0 = net.seed_matrix[:, 0]
-        x0 = np.r_[x0, np.arctan2(dot(np.cross(t_rule, t0), net.seed_matrix[:, 2]), dot(t_rule, t0))]
-    else:
-        # the chord rule may differ from the net's own tangent: start from the rule's frame
-        pass
+        x0 = np.r_[x0, 0.0]
     cands = [x0]
     gold = np.pi * (3 - np.sqrt(5))
     for k in range(max(0, starts - 1)):

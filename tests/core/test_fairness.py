@@ -42,7 +42,9 @@ def test_fair_never_increases_and_finds_a_local_minimum():
     # the energy measured on the fair net's own patches equals the reported one
     assert measured_energy(fnet) == pytest.approx(res.energy_after, rel=1e-5)
     # local optimality over the two spherical angles: no small step improves it
-    E = FairnessEnergy(m, fnet.transport, fnet.frame.face, fnet.frame.corner(m))
+    E = FairnessEnergy(m, fnet.transport, fnet.frame.face, fnet.frame.corner(m),
+                       reference_tangent=start.seed_matrix[:, 0])
+    assert E(res.x) == pytest.approx(res.energy_after, rel=1e-12)
     x = res.x
     for d in np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [-1, 1], [1, -1], [-1, -1]]) * 1e-3:
         assert E(x + d) >= E(x) - 1e-9 * E(x)
