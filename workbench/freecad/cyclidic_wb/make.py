@@ -119,3 +119,29 @@ def fair_net(net_obj, include_tangent=None, recompute: bool = True):
     if recompute:
         net_obj.Document.recompute()
     return res
+
+
+def _make_fab(cls_name, vp_name, net_obj, doc, name, params):
+    from .objects import fabrication
+    doc = _doc(doc or net_obj.Document)
+    obj = doc.addObject("Part::FeaturePython", name or cls_name)
+    getattr(fabrication, cls_name)(obj)
+    obj.Net = net_obj
+    _set(obj, params)
+    _view(obj, vp_name)
+    return obj
+
+
+def make_panels(net_obj, doc=None, name=None, **params):
+    """Planar panels on the net's curvature lines (``CountU``, ``CountV``, ``Thickness``)."""
+    return _make_fab("Panels", "ViewProviderPanels", net_obj, doc, name, params)
+
+
+def make_beams(net_obj, doc=None, name=None, **params):
+    """Torsion-free beams on the panel edges (``BeamHeight``, ``BeamWidth``)."""
+    return _make_fab("Beams", "ViewProviderBeams", net_obj, doc, name, params)
+
+
+def make_members(net_obj, doc=None, name=None, **params):
+    """Curved members along the net's arcs (``BeamHeight``, ``BeamWidth``)."""
+    return _make_fab("Members", "ViewProviderMembers", net_obj, doc, name, params)

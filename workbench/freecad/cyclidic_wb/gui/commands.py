@@ -1,0 +1,244 @@
+"""Commands of the workbench (GUI only).
+
+Every dialog goes through a module-level function (:func:`ask_open_file`, :func:`ask_save_file`,
+:func:`ask_angle`), so a macro or a test can replace it and run any command without a modal
+dialog.
+"""
+from __future__ import annotations
+
+import FreeCAD
+import FreeCADGui
+
+from .. import icon, make
+
+__all__ = ["COMMANDS", "PRIMITIVES", "register", "ask_open_file", "ask_save_file", "ask_angle",
+           "selected_objects", "selected_edges"]
+
+PRIMITIVES = ["Torus", "Sphere", "Cylinder", "Cone", "Revolution", "Moulding", "Monge"]
+
+
+# ---------------------------------------------------------------------- dialogs (replaceable)
+def _main_window():
+    return FreeCADGui.getMainWindow()
+
+
+def ask_open_file(title: str, filters: str):
+    from PySide import QtGui
+    res = QtGui.QFileDialog.getOpenFileName(_main_window(), title, "", filters)
+    return res[0] if isinstance(res, tuple) else res
+
+
+def ask_save_file(title: str, filters: str):
+    from PySide import QtGui
+    res = QtGui.QFileDialog.getSaveFileName(_main_window(), title, "", filters)
+    return res[0] if isinstance(res, tuple) else res
+
+
+def ask_angle(title: str, label: str, default: float = 15.0):
+    """A crease angle in degrees, or ``None`` when cancelled."""
+    from PySide import QtGui
+    val, ok = QtGui.QInputDialog.getDouble(_main_window(), title, label, default, -179.0, 179.0, 4)
+    return float(val) if ok else None
+
+
+# ---------------------------------------------------------------------- selection
+def _type(obj):
+    return getattr(getattr(obj, "Proxy", None), "Type", "")
+
+
+def selected_objects(types):
+    """Selected objects whose proxy type is in ``types`` (the last created one if none is
+    selected)."""
+    sel = [o for o in FreeCADGui.Selection.getSelection() if _type(o) in types]
+    if sel:
+        return sel
+    doc = FreeCAD.ActiveDocument
+    if doc is None:
+        return []
+    cands = [o for o in doc.Objects if _type(o) in types]
+    return cands[-1:]
+
+
+def selected_edges():
+    """``[(net_obj, [(a, b), ...])]``: picked shape edges of nets (or of the meshes they use)
+    as mesh vertex pairs."""
+    from .. import shapes
+    from ..objects.base import mesh_of
+    out = {}
+    for sx in FreeCADGui.Selection.getSelectionEx():
+        obj = sx.Object
+        t = _type(obj)
+        if t == "Cyclidic::Net":
+            net = obj
+        elif t.endswith("Mesh"):
+            users = [o for o in obj.InList if _type(o) == "Cyclidic::Net"]
+            if not users:
+                continue
+            net = users[0]
+        else:
+            continue
+        edges = [s for s in sx.SubObjects if getattr(s, "ShapeType", "") == "Edge"]
+        if not edges:
+            continue
+        mesh = mesh_of(obj)
+        import Part
+        pairs = shapes.edge_vertex_pairs(Part.makeCompound(edges), mesh.vertices, 1e-6 * max(mesh.scale, 1.0))
+        out.setdefault(net.Name, (net, []))[1].extend(p for p in pairs if p is not None)
+    return list(out.values())
+
+
+# ---------------------------------------------------------------------- commands
+class _Command:
+    NAME = ""
+    ICON = "CyclidicWorkbench"
+    MENU = ""
+    TIP = ""
+
+    def GetResources(self):
+        return {"Pixmap": icon(self.ICON), "MenuText": self.MENU, "ToolTip": self.TIP}
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None
+
+    def Activated(self):
+        doc = FreeCAD.ActiveDocument
+        doc.openTransaction(self.MENU)
+        try:
+            self.run(doc)
+        except Exception as exc:  # noqa: BLE001 - report, keep the GUI alive
+            FreeCAD.Console.PrintError(f"{self.MENU}: {exc}\n")
+            doc.abortTransaction()
+            raise
+        else:
+            doc.commitTransaction()
+            doc.recompute()
+
+    def run(self, doc):  # pragma: no cover - overridden
+        raise NotImplementedError
+
+
+def _primitive_command(kind):
+    class Cmd(_Command):
+        NAME = f"Cyclidic_{kind}"
+        ICON = kind
+        MENU = f"{kind} mesh"
+        TIP = f"A circular quad mesh of a {kind.lower()} (parameters in the property view)"
+
+        def run(self, doc):
+            obj = make.make_primitive_mesh(kind, doc)
+            FreeCADGui.Selection.clearSelection()
+            FreeCADGui.Selection.addSelection(obj)
+    Cmd.__name__ = f"Command{kind}"
+    return Cmd
+
+
+class CommandMeshFromFile(_Command):
+    NAME, ICON, MENU = "Cyclidic_MeshFromFile", "MeshFile", "Mesh from file"
+    TIP = "A circular quad mesh read from OBJ or JSON (the cyclidic_cad net format: frame and creases too)"
+
+    def IsActive(self):
+        return True
+
+    def Activated(self):
+        if FreeCAD.ActiveDocument is None:
+            FreeCAD.newDocument()
+        super().Activated()
+
+    def run(self, doc):
+        path = ask_open_file("Open a circular quad mesh", "Meshes (*.obj *.json);;All files (*)")
+        if path:
+            make.make_file_mesh(path, doc)
+
+
+class CommandMobius(_Command):
+    NAME, ICON, MENU = "Cyclidic_Mobius", "Mobius", "Mobius inversion"
+    TIP = "Invert the selected mesh in a sphere (Centre and Power in the property view)"
+
+    def run(self, doc):
+        for m in selected_objects({"Cyclidic::PrimitiveMesh", "Cyclidic::FileMesh", "Cyclidic::MobiusMesh"}):
+            make.make_mobius(m)
+
+
+class CommandNet(_Command):
+    NAME, ICON, MENU = "Cyclidic_Net", "Net", "Cyclidic net"
+    TIP = "Exact Dupin-cyclide patches (rational B-spline faces) on the selected circular mesh"
+
+    def run(self, doc):
+        for m in selected_objects({"Cyclidic::PrimitiveMesh", "Cyclidic::FileMesh", "Cyclidic::MobiusMesh"}):
+            make.make_net(m)
+
+
+class CommandCrease(_Command):
+    NAME, ICON, MENU = "Cyclidic_Crease", "Crease", "Crease through selected edges"
+    TIP = ("Select edges of a net in the 3D view: each becomes a crease polyline (grown straight to the "
+           "boundary) with the angle you enter (degrees, positive = ridge)")
+
+    def run(self, doc):
+        picked = selected_edges()
+        if not picked:
+            FreeCAD.Console.PrintWarning("Crease: select one or more edges of a cyclidic net first\n")
+            return
+        angle = ask_angle("Crease angle", "Crease angle in degrees (positive = ridge):", 15.0)
+        if angle is None:
+            return
+        for net, pairs in picked:
+            polys = make.add_crease(net, pairs, angle)
+            FreeCAD.Console.PrintMessage(f"{net.Label}: {len(polys)} crease polyline(s) at {angle} deg\n")
+
+
+class CommandFair(_Command):
+    NAME, ICON, MENU = "Cyclidic_Fair", "Fair", "Fair the net"
+    TIP = "Choose the frame that minimises the fairness energy (sum of curvature squared along the arcs)"
+
+    def run(self, doc):
+        for n in selected_objects({"Cyclidic::Net"}):
+            res = make.fair_net(n, recompute=False)
+            FreeCAD.Console.PrintMessage(f"{n.Label}: fairness {res.energy_before:.6g} -> {res.energy_after:.6g}\n")
+
+
+def _fab_command(kind, maker, tip):
+    class Cmd(_Command):
+        NAME, ICON, MENU, TIP = f"Cyclidic_{kind}", kind, kind, tip
+
+        def run(self, doc):
+            for n in selected_objects({"Cyclidic::Net"}):
+                maker(n)
+    Cmd.__name__ = f"Command{kind}"
+    return Cmd
+
+
+class CommandExportStep(_Command):
+    NAME, ICON, MENU = "Cyclidic_ExportStep", "ExportStep", "Export STEP"
+    TIP = "Write the whole model (surface, creases, panels, beams, members groups) to a STEP file"
+
+    def run(self, doc):
+        path = ask_save_file("Export the cyclidic model", "STEP (*.step *.stp)")
+        if not path:
+            return
+        if not path.lower().endswith((".step", ".stp")):
+            path += ".step"
+        from ..export import export_step
+        counts = export_step(doc, path)
+        FreeCAD.Console.PrintMessage(f"wrote {path}: {counts}\n")
+
+
+COMMANDS = ([_primitive_command(k) for k in PRIMITIVES]
+            + [CommandMeshFromFile, CommandMobius, CommandNet, CommandCrease, CommandFair,
+               _fab_command("Panels", make.make_panels, "Planar panels along the curvature lines of the selected net"),
+               _fab_command("Beams", make.make_beams, "Torsion-free planar beams on the panel edges"),
+               _fab_command("Members", make.make_members, "Curved members along the net's arcs"),
+               CommandExportStep])
+MESH_COMMANDS = [c.NAME for c in COMMANDS[:len(PRIMITIVES) + 1]]
+NET_COMMANDS = ["Cyclidic_Mobius", "Cyclidic_Net", "Cyclidic_Crease", "Cyclidic_Fair"]
+FAB_COMMANDS = ["Cyclidic_Panels", "Cyclidic_Beams", "Cyclidic_Members", "Cyclidic_ExportStep"]
+
+_registered = False
+
+
+def register():
+    global _registered
+    if _registered:
+        return
+    for cls in COMMANDS:
+        FreeCADGui.addCommand(cls.NAME, cls())
+    _registered = True
