@@ -35,7 +35,6 @@ from .creases import Crease
 from .errors import CyclidicInputError
 from .frames import Frame
 from .mesh_io import NetSpec
-from .mobius import invert_frame, invert_mesh
 
 __all__ = ["Parameter", "Design", "DesignResult", "DESIGNS", "names", "get", "build", "coerce"]
 
@@ -357,47 +356,49 @@ def four_patch_crease(crease_deg=30.0, R=4.0, r=2.0, u_extent=0.9, v_extent=1.2)
     return DesignResult(NetSpec(mesh, frame, creases, "m"), claims, dist, panels=(4, 4))
 
 
-def peanut(R=3.0, r=1.0, sweep_deg=240.0, centre_offset=1.6, power=16.0, faces_around=12, faces_along=12,
-           scale=1.0) -> DesignResult:
-    """A torus segment (the surface of revolution of a circle) inverted into a "peanut".
+def peanut(equator=3.0, thickness=1.0, latitude_deg=86.0, power=9.0, faces_around=16, faces_along=16) -> DesignResult:
+    """An oblate spheroid (a surface of revolution) inverted about its centre into a peanut.
 
-    The segment spans ``sweep_deg`` of the torus (radii ``R``, ``r``) about the +x direction; the
-    inversion centre sits at ``(-centre_offset, 0, 0)`` behind the axis, power ``power``.  The
-    two ends, nearer the centre, swell into lobes; the middle, farther away, becomes the waist.
-    The image is a Dupin cyclide: every patch lies exactly on it (it is the inverse of the
-    torus), which is what :attr:`DesignResult.surface_distance` measures.
+    The meridian is the ellipse ``(equator cos t, thickness sin t)``, ``|t| <= latitude_deg``
+    (the poles, where quads would become triangles, are left out), revolved about its short axis.
+    Inversion about the centre with power ``power`` maps it to a hippopede of revolution: the
+    equator (the farthest circle) becomes the waist, the flat caps become the two lobes, the
+    lobe tips stay open.  Turned so that the peanut lies along the x axis.  The net is the
+    spheroid's natural net, inverted exactly (:func:`cyclidic_cad.mobius.invert_net`).
     """
-    if not 0 < r < R:
-        raise CyclidicInputError("need 0 < r < R", parameter="r")
-    if not 0 < sweep_deg < 360:
-        raise CyclidicInputError("sweep_deg must be in (0, 360)", parameter="sweep_deg")
-    if not power > 0:
-        raise CyclidicInputError("power must be positive", parameter="power")
-    half = math.radians(sweep_deg) / 2
-    tor = primitives.torus(R=R, r=r, nu=faces_along, nv=faces_around, u_range=(-half, half),
-                           v_range=(0.0, 2 * math.pi))
-    centre = np.array([-centre_offset, 0.0, 0.0])
-    if np.min(np.linalg.norm(tor.vertices - centre, axis=1)) < 1e-9:
-        raise CyclidicInputError("the inversion centre lies on the torus", parameter="centre_offset")
-    u0, v0 = -half, 0.0
-    n = np.array([math.cos(v0) * math.cos(u0), math.cos(v0) * math.sin(u0), math.sin(v0)])
-    t = np.array([-math.sin(u0), math.cos(u0), 0.0])
-    fr0 = Frame(0, 0, n, t)
-    mesh = invert_mesh(tor, centre, power)
-    frame = invert_frame(fr0, tor, centre, power)
-    if scale != 1.0:
-        mesh = mesh.with_vertices(mesh.vertices * scale)
+    from .mobius import invert_net, rotate
+    from .net import CyclidicNet
+    if not 0 < thickness < equator:
+        raise CyclidicInputError("need 0 < thickness < equator (an oblate spheroid)", parameter="thickness")
+    if not 0 < latitude_deg < 90:
+        raise CyclidicInputError("latitude_deg must be in (0, 90)", parameter="latitude_deg")
+    tmax = math.radians(latitude_deg)
+    t = np.linspace(-tmax, tmax, faces_along + 1)
+    mer = np.stack([equator * np.cos(t), thickness * np.sin(t)], axis=1)
+    ang = np.linspace(0.0, 2 * math.pi, faces_around, endpoint=False)
+    spheroid = primitives.revolution(mer, ang, closed=True)
+    net = invert_net(CyclidicNet.natural(spheroid), centre=(0.0, 0.0, 0.0), k=power)
+    net = rotate(net, (0.0, 1.0, 0.0), math.pi / 2)
+    R = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # the same rotation
 
     def dist(points, faces):
-        p = np.asarray(points, dtype=float) / scale
-        d = p - centre
-        q = centre + power * d / np.sum(d * d, axis=-1, keepdims=True)   # back onto the torus
-        rr = np.hypot(q[..., 0], q[..., 1])
-        # distance on the torus, mapped by the inversion's local scale k / |x - c|^2 (first order)
-        s = power / np.sum((q - centre) ** 2, axis=-1)
-        return scale * s * np.abs(np.hypot(rr - R, q[..., 2]) - r)
-    claims = {"inversion_centre": centre.tolist(), "inversion_power": power}
-    return DesignResult(NetSpec(mesh, frame, [], "m"), claims, dist, panels=(2, 2))
+        """Distance of points to the inverted spheroid (first order, through the inversion)."""
+        p = np.asarray(points, dtype=float) @ R  # back to the spheroid's frame (z = short axis)
+        r2 = np.sum(p * p, axis=-1, keepdims=True)
+        q = power * p / r2
+        g = (q[..., 0] ** 2 + q[..., 1] ** 2) / equator ** 2 + q[..., 2] ** 2 / thickness ** 2 - 1.0
+        grad = 2 * np.sqrt((q[..., 0] ** 2 + q[..., 1] ** 2) / equator ** 4 + q[..., 2] ** 2 / thickness ** 4)
+        return np.abs(g) / grad * (power / r2[..., 0])
+    claims = {"waist_radius": power / equator, "inversion_power": power,
+              "lobe_radius": _hippopede_lobe(equator, thickness, power, tmax)}
+    return DesignResult(NetSpec(net.mesh, net.frame, [], "m"), claims, dist, panels=(2, 2))
+
+
+def _hippopede_lobe(b, a, k, tmax):
+    """Largest distance from the axis of the inverted spheroid (its lobes), sampled finely."""
+    t = np.linspace(-tmax, tmax, 20001)
+    r, z = b * np.cos(t), a * np.sin(t)
+    return float(np.max(k * r / (r * r + z * z)))
 
 
 def _p(name, default, doc, lo=None, hi=None):
@@ -414,14 +415,13 @@ DESIGNS = {d.name: d for d in (
             _p("faces_across", 3, "mesh faces across one shell", 1, 100),
             _p("faces_along", 8, "mesh faces along the span (even)", 2, 400)),
            marignane_hangar),
-    Design("peanut", "a torus segment (surface of revolution) inverted into the peanut of Fig. 4",
-           (_p("R", 3.0, "torus major radius", 1e-6), _p("r", 1.0, "torus minor radius", 1e-6),
-            _p("sweep_deg", 240.0, "angle of the torus segment (deg)", 1e-3, 359.0),
-            _p("centre_offset", 1.6, "inversion centre at (-centre_offset, 0, 0)"),
-            _p("power", 16.0, "inversion power k", 1e-9),
-            _p("faces_around", 12, "faces around the tube", 3, 200),
-            _p("faces_along", 12, "faces along the tube", 1, 400),
-            _p("scale", 1.0, "uniform scale of the result", 1e-9)),
+    Design("peanut", "an oblate spheroid (surface of revolution) inverted into the peanut of Fig. 4",
+           (_p("equator", 3.0, "equatorial radius of the spheroid", 1e-6),
+            _p("thickness", 1.0, "polar half-axis of the spheroid (< equator)", 1e-6),
+            _p("latitude_deg", 86.0, "meridian from -latitude to +latitude (deg; the poles stay open)", 1.0, 89.0),
+            _p("power", 9.0, "inversion power k (the waist radius is k / equator)", 1e-9),
+            _p("faces_around", 16, "faces around the axis", 3, 400),
+            _p("faces_along", 16, "faces along the meridian", 1, 400)),
            peanut),
     Design("creased_vault", "a doubly curved pointed vault with a single crease along its crown (Fig. 7)",
            (_p("span", 16.0, "span of the pointed profile (m)", 1e-6),

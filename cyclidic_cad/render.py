@@ -1,0 +1,205 @@
+"""Headless pictures of a model: a shaded, outlined render of quads and polylines.
+
+A small software renderer (numpy + Pillow, no display, no OpenGL): orthographic view from an
+azimuth/elevation, flat Lambert shading with two lights, two-sided colours (front and back faces
+of an open shell differ), the painter's algorithm over quads and line segments (lines are biased
+towards the viewer so that edges lying on the surface stay visible, while edges behind the
+surface are hidden by it), supersampled then downscaled for smooth edges.
+
+Pillow is imported only when a picture is made (it is not a dependency of the core).
+
+>>> import numpy as np
+>>> from cyclidic_cad.render import Scene
+>>> sc = Scene()
+>>> sc.add_quads(np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]], float))
+>>> img = sc.image(size=(64, 48))
+>>> img.size
+(64, 48)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Scene", "render_model", "COLOURS"]
+
+COLOURS = {
+    "background": (250, 250, 248),
+    "surface": (196, 200, 206),
+    "surface_back": (150, 138, 120),
+    "panel": (172, 196, 220),
+    "panel_back": (140, 132, 118),
+    "beam": (52, 58, 68),
+    "member": (28, 30, 36),
+    "crease": (214, 40, 28),
+    "node": (30, 30, 30),
+}
+
+
+@dataclass
+class Scene:
+    """Quads (filled, optionally outlined) and polylines to draw."""
+
+    quads: list = field(default_factory=list)      # (k, 4, 3) arrays
+    quad_style: list = field(default_factory=list)  # (front, back, outline or None, outline width)
+    lines: list = field(default_factory=list)      # (n, 2, 3) segment arrays
+    line_style: list = field(default_factory=list)  # (colour, width)
+
+    def add_quads(self, quads, front=COLOURS["surface"], back=COLOURS["surface_back"], outline=None, width=1.0):
+        q = np.asarray(quads, dtype=float).reshape(-1, 4, 3)
+        if len(q):
+            self.quads.append(q)
+            self.quad_style.append((front, back, outline, float(width)))
+
+    def add_segments(self, segments, colour=COLOURS["beam"], width=1.0):
+        s = np.asarray(segments, dtype=float).reshape(-1, 2, 3)
+        if len(s):
+            self.lines.append(s)
+            self.line_style.append((colour, float(width)))
+
+    def add_polyline(self, points, colour=COLOURS["crease"], width=2.0):
+        p = np.asarray(points, dtype=float).reshape(-1, 3)
+        if len(p) > 1:
+            self.add_segments(np.stack([p[:-1], p[1:]], axis=1), colour, width)
+
+    # ------------------------------------------------------------------ drawing
+    def bounds(self):
+        pts = [q.reshape(-1, 3) for q in self.quads] + [s.reshape(-1, 3) for s in self.lines]
+        if not pts:
+            raise ValueError("nothing to render")
+        allp = np.concatenate(pts)
+        allp = allp[np.all(np.isfinite(allp), axis=1)]
+        return allp.min(axis=0), allp.max(axis=0)
+
+    def image(self, size=(960, 640), azimuth: float = -55.0, elevation: float = 28.0, supersample: int = 2,
+              background=COLOURS["background"], margin: float = 0.06):
+        """Render to a ``PIL.Image`` (RGB)."""
+        from PIL import Image, ImageDraw
+
+        W, H = int(size[0]) * supersample, int(size[1]) * supersample
+        az, el = math.radians(azimuth), math.radians(elevation)
+        # camera looks along -view; view points from the scene towards the eye
+        view = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+        right = np.array([-math.sin(az), math.cos(az), 0.0])
+        up = np.cross(view, right)
+        lo, hi = self.bounds()
+        centre = 0.5 * (lo + hi)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        sx = (corners - centre) @ right
+        sy = (corners - centre) @ up
+        span = max(sx.max() - sx.min(), 1e-300) / (W * (1 - 2 * margin)), max(sy.max() - sy.min(), 1e-300) / (
+            H * (1 - 2 * margin))
+        px = max(span)
+        ox = 0.5 * (sx.max() + sx.min())
+        oy = 0.5 * (sy.max() + sy.min())
+        diag = float(np.linalg.norm(hi - lo)) or 1.0
+
+        def project(p):
+            d = p - centre
+            x = (d @ right - ox) / px + W / 2
+            y = H / 2 - (d @ up - oy) / px
+            return x, y, -(d @ view)  # depth: larger = farther
+
+        lights = [(unit3(0.4 * view + 0.6 * up + 0.3 * right), 0.62), (unit3(np.array([0.3, -0.5, 0.8])), 0.28)]
+        prims = []  # (depth, kind, group, index)
+        proj_q, shade_q = [], []
+        for g, q in enumerate(self.quads):
+            x, y, z = project(q)
+            n = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])
+            nn = np.linalg.norm(n, axis=1, keepdims=True)
+            n = np.where(nn > 0, n / np.where(nn > 0, nn, 1), 0)
+            facing = n @ view  # > 0: front side seen
+            ns = np.where(facing[:, None] >= 0, n, -n)
+            lam = 0.22 + sum(w * np.clip(ns @ l, 0, 1) for l, w in lights)
+            proj_q.append(np.stack([x, y], axis=-1))
+            shade_q.append((np.clip(lam, 0, 1.15), facing >= 0))
+            depth = z.mean(axis=1)
+            prims.extend((float(d), 0, g, i) for i, d in enumerate(depth) if np.isfinite(d))
+        proj_l = []
+        bias = 2e-3 * diag
+        for g, s in enumerate(self.lines):
+            x, y, z = project(s)
+            proj_l.append(np.stack([x, y], axis=-1))
+            depth = z.min(axis=1) - bias * (1 + self.line_style[g][1])
+            prims.extend((float(d), 1, g, i) for i, d in enumerate(depth) if np.isfinite(d))
+        prims.sort(key=lambda p: -p[0])
+        img = Image.new("RGB", (W, H), tuple(background))
+        draw = ImageDraw.Draw(img)
+        for _, kind, g, i in prims:
+            if kind == 0:
+                front, back, outline, width = self.quad_style[g]
+                lam, is_front = shade_q[g][0][i], shade_q[g][1][i]
+                base = np.asarray(front if is_front else back, dtype=float)
+                col = tuple(int(c) for c in np.clip(base * lam, 0, 255))
+                pts = [tuple(p) for p in proj_q[g][i]]
+                if outline is None:
+                    draw.polygon(pts, fill=col, outline=col)
+                else:
+                    draw.polygon(pts, fill=col)
+                    draw.line(pts + [pts[0]], fill=tuple(outline), width=max(1, int(round(width * supersample))))
+            else:
+                colour, width = self.line_style[g]
+                a, b = proj_l[g][i]
+                w = max(1, int(round(width * supersample)))
+                draw.line([tuple(a), tuple(b)], fill=tuple(colour), width=w)
+                if w > 2:
+                    r = w / 2
+                    for p in (a, b):
+                        draw.ellipse([p[0] - r, p[1] - r, p[0] + r, p[1] + r], fill=tuple(colour))
+        if supersample > 1:
+            img = img.resize((int(size[0]), int(size[1])), Image.LANCZOS)
+        return img
+
+    def save(self, path, size=(960, 640), **kw) -> str:
+        """Render and write a PNG atomically; returns the path."""
+        from .atomic import atomic_path
+        img = self.image(size=size, **kw)
+        with atomic_path(path, suffix=".png") as tmp:
+            img.save(tmp, format="PNG", optimize=True)
+        return str(path)
+
+
+def unit3(v):
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
+def render_model(net, path=None, *, layout=None, beams=True, members=True, creases=True, samples: int = 6,
+                 size=(960, 640), **view):
+    """Picture of a cyclidic net: the surface (or the panels of ``layout``, a
+    :class:`~cyclidic_cad.fabrication.PanelLayout`, outlined by their beams), the patch boundary
+    arcs (curved members) and the creases in red.  Writes a PNG to ``path`` (atomically) if given;
+    returns the ``PIL.Image``."""
+    from .sampling import sample_grid
+
+    sc = Scene()
+    ps = net.patches
+    if layout is not None:
+        sc.add_quads(layout.mesh.quads, COLOURS["panel"], COLOURS["panel_back"],
+                     outline=COLOURS["beam"] if beams else None, width=0.7)
+    else:
+        g = sample_grid(ps, samples, samples)
+        sc.add_quads(g.subquads(), COLOURS["surface"], COLOURS["surface_back"])
+    # patch boundary arcs: sampled along each mesh edge from one of its faces
+    mesh = net.mesh
+    t = np.linspace(0.0, 1.0, 13)
+    ef, es = mesh.edge_faces, mesh.edge_sides
+    use0 = ef[:, 0] >= 0
+    F = np.where(use0, ef[:, 0], ef[:, 1])
+    S = np.where(use0, es[:, 0], es[:, 1])
+    P, _ = ps.side_samples(F, S, np.broadcast_to(t, (len(F), len(t))))
+    crease = net.crease_of_edge >= 0
+    if members:
+        segs = np.stack([P[~crease, :-1], P[~crease, 1:]], axis=2).reshape(-1, 2, 3)
+        sc.add_segments(segs, COLOURS["member"], 1.6)
+    if creases and crease.any():
+        segs = np.stack([P[crease, :-1], P[crease, 1:]], axis=2).reshape(-1, 2, 3)
+        sc.add_segments(segs, COLOURS["crease"], 3.2)
+    img = sc.image(size=size, **view)
+    if path is not None:
+        from .atomic import atomic_path
+        with atomic_path(path, suffix=".png") as tmp:
+            img.save(tmp, format="PNG", optimize=True)
+    return img
