@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
 from dataclasses import dataclass, field
 
 from OCP.BRep import BRep_Builder
@@ -39,6 +38,8 @@ from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
 from OCP.XCAFApp import XCAFApp_Application
 from OCP.XCAFDoc import XCAFDoc_ColorCurv, XCAFDoc_ColorGen, XCAFDoc_ColorSurf, XCAFDoc_DocumentTool
+
+from ..atomic import atomic_path as _core_atomic_path
 
 __all__ = [
     "Group", "Model", "as_model", "make_document", "export_brep", "export_stl", "export_glb", "atomic_path",
@@ -145,23 +146,16 @@ def as_model(obj, name: str | None = None) -> Model:
 # ---------------------------------------------------------------------------------------- files
 @contextlib.contextmanager
 def atomic_path(path, suffix: str | None = None):
-    """Yield a temporary path in ``path``'s directory; on success rename it onto ``path``."""
-    path = os.fspath(path)
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=suffix or os.path.splitext(path)[1],
-                               dir=d)
-    os.close(fd)
-    try:
+    """:func:`cyclidic_cad.atomic.atomic_path` (temporary file beside ``path``, renamed into
+    place on success) that also refuses an empty result and gives the file the permissions
+    a plain ``open`` would (``0o666`` less the umask) rather than ``mkstemp``'s ``0o600``."""
+    with _core_atomic_path(path, suffix) as tmp:
         yield tmp
         if not os.path.exists(tmp) or os.path.getsize(tmp) == 0:
-            raise OSError(f"nothing was written for {path}")
+            raise OSError(f"nothing was written for {os.fspath(path)}")
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 @contextlib.contextmanager
