@@ -261,6 +261,15 @@ class PanelLayout:
         with its own axis (the offset mesh is split there)."""
         return QuadMesh(self.offset_points(d), self.corner_side)
 
+    def offset_flips(self, d: float) -> np.ndarray:
+        """Panels whose offset at ``d`` is turned over (``d`` beyond a focal distance: the offset
+        quad's normal opposes the base panel's), as panel indices."""
+        q = self.mesh.quads
+        o = self.panel_corners(d)
+        nb = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])
+        no = np.cross(o[:, 2] - o[:, 0], o[:, 3] - o[:, 1])
+        return np.nonzero(~(np.einsum("ij,ij->i", nb, no) > 0))[0]
+
     def panel_corners(self, d: float = 0.0) -> np.ndarray:
         """``(P, 4, 3)``: panel corners offset by ``d`` along their own axes."""
         return self.mesh.quads + float(d) * self.corner_axes
@@ -301,7 +310,7 @@ def _strip_counts(net, strip_of_edge, counts):
                 raise PanelLayoutError(f"strip {k} does not exist (0..{ns - 1})", parameter="counts")
             out[int(k)] = int(v)
         return _check_counts(out)
-    if np.ndim(counts) == 0:
+    if isinstance(counts, (int, np.integer)) or (isinstance(counts, np.ndarray) and counts.ndim == 0):
         return _check_counts(np.full(ns, int(counts), dtype=np.int64))
     cu, cv = counts
     fe = net.mesh.face_edges

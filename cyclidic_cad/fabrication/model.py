@@ -145,11 +145,28 @@ class FabricationModel:
         self.layout = layout
         self.spec = spec
         self.tol = layout.tol
+        self._check_offsets()
         self.panels = self._panels() if spec.panels else None
         self.beam_edges = self._beam_edges()
         self.beams = self._beams()
         self.members = self._members() if spec.members else None
         self.nodes = self._nodes()
+
+    def _check_offsets(self):
+        s = self.spec
+        used = []
+        if s.panels:
+            used += [("panel", s.panel_offset), ("panel", s.panel_offset + s.panel_thickness)]
+        if s.beams != "none":
+            used += [("beam", d) for d in s.beam_range]
+        for what, d in used:
+            bad = self.layout.offset_flips(d)
+            if bad.size:
+                p = int(bad[0])
+                raise FabricationError(
+                    f"the {what} offset {d:g} is beyond a focal distance of the surface at panel {p} "
+                    f"(patch {self.layout.panel_patch[p]}, {bad.size} panels): the offset panel turns over; "
+                    "use a smaller offset/height", face=int(self.layout.panel_patch[p]), parameter=f"{what}_offset")
 
     # ------------------------------------------------------------------ names
     def panel_names(self) -> list:

@@ -367,7 +367,9 @@ def member_set(x0, x1, t0, n0, centre, axis, angle, lower: float, upper: float, 
         for j in range(4):
             s.append(_classify_segment(prof[i, j], prof[i, (j + 1) % 4], C, A, eps))
         surfaces.append(s)
-    arc_len = np.where(angle > 0, radius * angle, np.linalg.norm(x1 - x0, axis=1))
+    curved = angle > 0
+    arc_len = np.linalg.norm(x1 - x0, axis=1)
+    arc_len[curved] = radius[curved] * angle[curved]
     data = {"arc_length": arc_len, "radius": radius, "angle_deg": np.degrees(angle),
             "height": np.full(k, upper - lower), "width": np.full(k, float(width))}
     return MemberSet(list(names), prof, np.asarray(centre, dtype=float), np.asarray(axis, dtype=float),
