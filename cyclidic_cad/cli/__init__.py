@@ -1,0 +1,320 @@
+"""``cyclidic-cad``: the command line.
+
+::
+
+    cyclidic-cad templates                    # the built-in designs
+    cyclidic-cad build marignane_hangar       # -> out/marignane_hangar.step, .report.json, .png
+    cyclidic-cad build my_net.json --panels 4x3 --format step,glb,png,csv --unit mm
+    cyclidic-cad check my_mesh.obj            # per-face residuals and any problem
+    cyclidic-cad circularize rough.obj circular.obj --mode planar
+    cyclidic-cad freecad-install
+
+Exit status: 0 success, 2 bad input (one message on stderr naming the file and the face, edge,
+vertex or parameter), 1 internal error.  See ``docs/cli.md``.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import traceback
+
+from .. import designs
+from ..errors import CyclidicInputError
+
+__all__ = ["main", "parser"]
+
+PROG = "cyclidic-cad"
+
+
+class _BadInput(Exception):
+    """Raised by the argument parser instead of exiting (so main() owns the exit status)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise _BadInput(f"{self.prog}: {message}")
+
+
+def _set_pair(text):
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"--set needs NAME=VALUE, got {text!r}")
+    k, v = text.split("=", 1)
+    if not k.strip():
+        raise argparse.ArgumentTypeError(f"--set needs NAME=VALUE, got {text!r}")
+    return k.strip(), v.strip()
+
+
+def parser() -> argparse.ArgumentParser:
+    from .pipeline import FORMATS
+    p = _Parser(prog=PROG, description="Fabrication-aware architectural geometry: circular quad meshes -> "
+                "generalized cyclidic nets with exact creases -> exact Dupin-cyclide NURBS, planar panels, "
+                "torsion-free beams -> STEP.",
+                epilog="Exit status: 0 success, 2 bad input, 1 internal error.  Details: docs/cli.md")
+    from .. import __version__
+    p.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    t = sub.add_parser("templates", help="list the built-in designs (one line each)",
+                       description="List the built-in designs; with a NAME, its parameters and defaults.")
+    t.add_argument("name", nargs="?", help="show the parameters of this template")
+
+    b = sub.add_parser("build", help="build a template, a JSON net or an OBJ mesh into STEP, report and picture",
+                       description="Build the whole model (surface, creases, panels, beams, members) of SOURCE and "
+                       "write NAME.step, NAME.report.json, NAME.png and the other formats asked for into DIR.")
+    b.add_argument("source", metavar="SOURCE", help="a template name (see 'templates'), a .json net file or an "
+                   ".obj quad mesh (circularized first when it is not circular)")
+    b.add_argument("--set", dest="sets", metavar="NAME=VALUE", action="append", type=_set_pair, default=[],
+                   help="override a template parameter (repeatable)")
+    b.add_argument("--out", default="out", metavar="DIR", help="output directory (default: ./out)")
+    b.add_argument("--name", default=None, help="base name of the files (default: the template or file name)")
+    b.add_argument("--unit", choices=("m", "mm"), default=None,
+                   help="length unit of the output files (default: the input's unit; coordinates are scaled)")
+    b.add_argument("--panels", default=None, metavar="N|NUxNV|size=L|none",
+                   help="panels per patch (N, or NU x NV), or the longest panel edge L (input units), or none "
+                   "(default: the template's choice, 2 for files)")
+    b.add_argument("--beams", default="all", choices=("all", "none", "boundaries", "interior", "u", "v"),
+                   help="which panel edges get straight beams (default: all)")
+    b.add_argument("--no-members", dest="members", action="store_false", help="no curved members on patch arcs")
+    b.add_argument("--nodes", default="none", choices=("none", "net", "all"), help="node cylinders (default: none)")
+    b.add_argument("--fair", action="store_true", help="replace the input's frame by the fair frame")
+    b.add_argument("--format", default="step,png", metavar="LIST",
+                   help=f"comma-separated output formats among {','.join(FORMATS)} (default: step,png; the report is "
+                   "always written)")
+    b.add_argument("--panel-thickness", type=float, default=0.02, metavar="M", help="panel thickness in metres (default: 0.02)")
+    b.add_argument("--beam-height", type=float, default=0.10, metavar="M", help="beam and member height in metres (default: 0.1)")
+    b.add_argument("--beam-width", type=float, default=0.04, metavar="M", help="beam and member width in metres (default: 0.04)")
+    b.add_argument("--no-step-check", dest="check_step", action="store_false",
+                   help="do not re-import the STEP file to check it")
+    b.add_argument("--quiet", "-q", action="store_true", help="print nothing on success")
+
+    c = sub.add_parser("check", help="validate an input and print per-face residuals and any problem",
+                       description="Validate SOURCE (template, .json or .obj): mesh topology, per-face "
+                       "circularity and planarity residuals, frame, creases and patches.")
+    c.add_argument("source", metavar="SOURCE")
+    c.add_argument("--set", dest="sets", metavar="NAME=VALUE", action="append", type=_set_pair, default=[],
+                   help="override a template parameter (repeatable)")
+    c.add_argument("--all", action="store_true", help="print every face (default: at most 40, worst first)")
+
+    z = sub.add_parser("circularize", help="move the vertices of an OBJ quad mesh until it is circular "
+                       "(or planar, or conical)",
+                       description="Optimise IN.obj (cyclidic_cad.optimize) and write OUT.obj; reports per-face "
+                       "residuals and displacements, and fails (exit 2) naming the worst face if it does not "
+                       "converge.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    z.add_argument("input", metavar="IN.obj")
+    z.add_argument("output", metavar="OUT.obj")
+    z.add_argument("--mode", choices=("circular", "planar", "conical"), default="circular")
+    z.add_argument("--boundary", choices=("free", "fixed", "sliding"), default="free")
+    z.add_argument("--closeness", type=float, default=1.0, help="weight of staying close to the input")
+    z.add_argument("--fairness", type=float, default=0.01, help="weight of the fairness term")
+    z.add_argument("--max-iter", type=int, default=200)
+
+    f = sub.add_parser("freecad-install", help="install the FreeCAD workbench into FreeCAD's Mod folder",
+                       description="Link (or copy) the cyclidic_cad FreeCAD workbench into FreeCAD's Mod folder.")
+    f.add_argument("--mod-dir", default=None, help="FreeCAD Mod folder (default: asked from FreeCAD)")
+    f.add_argument("--copy", action="store_true", help="copy instead of linking")
+    f.add_argument("--uninstall", action="store_true", help="remove the workbench")
+    return p
+
+
+# ---------------------------------------------------------------------- messages
+def _message(exc: CyclidicInputError, source: str | None) -> str:
+    msg = str(exc)
+    where = exc.where
+    path = getattr(exc, "path", None)
+    prefix = ""
+    if source and not msg.startswith(source) and not (path and msg.startswith(path)):
+        prefix = f"{source}: "
+    if where and exc.parameter == "source" and exc.face is None and exc.edge is None and exc.vertex is None:
+        where = ""
+    if where:
+        mentioned = all(part.split(" ", 1)[-1].strip("'") in msg for part in where.split(", "))
+        if not mentioned:
+            msg = f"{msg} [{where}]"
+    return f"{PROG}: error: {prefix}{msg}"
+
+
+def _fmt(x):
+    return "nan" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
+
+
+# ---------------------------------------------------------------------- commands
+def cmd_templates(args, out):
+    if args.name:
+        d = designs.get(args.name)
+        out.write(f"{d.name}: {d.summary}\n")
+        for p in d.parameters:
+            out.write(f"  --set {p.name + '=' + repr(p.default):<24s} {p.doc}\n")
+        return 0
+    width = max(len(n) for n in designs.DESIGNS)
+    for name, d in designs.DESIGNS.items():
+        out.write(f"{name:<{width}}  {d.summary}\n")
+    return 0
+
+
+def cmd_build(args, out):
+    from .pipeline import BuildOptions, build, load, parse_formats, parse_panels
+    for name in ("panel_thickness", "beam_height", "beam_width"):
+        v = getattr(args, name)
+        if not (math.isfinite(v) and v > 0):
+            raise CyclidicInputError(f"--{name.replace('_', '-')} must be positive, got {v}", parameter=name)
+    opts = BuildOptions(out=args.out, name=args.name, unit=args.unit, panels=parse_panels(args.panels),
+                        beams=args.beams, members=args.members, nodes=args.nodes, fair=args.fair,
+                        formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
+                        beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step)
+    src = load(args.source, dict(args.sets))
+    rep = build(src, opts)
+    if not args.quiet:
+        out.write(f"{rep['name']}: {rep['patches']} patches, {rep['crease_edges']} crease edges, "
+                  f"{rep['panels']} panels, {rep['beams']} beams, {rep['members']} members\n")
+        out.write(f"  circularity {_fmt(rep['max_circularity_error'])}, G1 {_fmt(rep['max_g1_error_rad'])} rad, "
+                  f"panel planarity {_fmt(rep['max_panel_planarity'])}, node torsion "
+                  f"{_fmt(rep['max_node_torsion_rad'])} rad, step_valid {rep.get('step_valid')}\n")
+        if rep["crease_angles_rad"]:
+            out.write("  crease angles (deg): " + ", ".join(f"{math.degrees(a):.6g}" for a in rep["crease_angles_rad"])
+                      + "\n")
+        out.write(f"  wrote {', '.join(os.path.join(rep['out_dir'], f) for f in rep['files'])} "
+                  f"in {rep['timings_s']['total']:.2f} s\n")
+    bad = []
+    if rep.get("step_valid") is False:
+        bad.append("the STEP file does not re-import as a valid shape")
+    if rep.get("invalid_solids"):
+        bad.append(f"{rep['invalid_solids']} solids are not valid")
+    if bad:
+        sys.stderr.write(f"{PROG}: internal error: {'; '.join(bad)}\n")
+        return 1
+    return 0
+
+
+def cmd_check(args, out):
+    import numpy as np
+
+    from ..net import CyclidicNet
+    from .pipeline import load, measure_net
+    src = load(args.source, dict(args.sets), circularize=False)
+    spec = src.spec
+    mesh = spec.mesh
+    tol = designs_tol()
+    circ = mesh.circularity_residuals()
+    plan = mesh.planarity_residuals()
+    out.write(f"{args.source}: {mesh.n_vertices} vertices, {mesh.n_faces} faces, {mesh.n_edges} edges, "
+              f"{len(spec.creases)} creases, frame {'given' if spec.frame is not None else 'fair (none given)'}, "
+              f"unit {spec.unit}\n")
+    order = np.argsort(-np.where(np.isfinite(circ), circ, np.inf), kind="stable")
+    shown = order if args.all or mesh.n_faces <= 40 else order[:40]
+    out.write(f"{'face':>6s} {'vertices':>24s} {'circularity':>12s} {'planarity':>12s}\n")
+    for f in (sorted(shown) if args.all or mesh.n_faces <= 40 else shown):
+        ok = circ[f] <= tol.circularity
+        out.write(f"{f:6d} {str(mesh.faces[f].tolist()):>24s} {circ[f]:12.3e} {plan[f]:12.3e}"
+                  f"{'' if ok else '  NOT CIRCULAR'}\n")
+    if len(shown) < mesh.n_faces:
+        out.write(f"  ... {mesh.n_faces - len(shown)} more faces (worst shown first; --all for every face)\n")
+    out.write(f"max circularity residual {np.max(circ):.3e} (tolerance {tol.circularity:.1e}), "
+              f"max planarity residual {np.max(plan):.3e}\n")
+    if src.kind == "obj" and not np.all(circ <= tol.circularity):
+        raise CyclidicInputError(
+            f"{np.count_nonzero(~(circ <= tol.circularity))} faces are not circular (worst: face {int(order[0])}, "
+            f"residual {circ[order[0]]:.3g}); 'cyclidic-cad build' circularizes an OBJ first, or run "
+            f"'cyclidic-cad circularize'", face=int(order[0]))
+    if spec.frame is not None:
+        net = CyclidicNet(mesh, spec.frame, spec.creases, tol)
+    else:
+        net = CyclidicNet.natural(mesh, spec.creases, tol)
+    _ = net.patches
+    m = measure_net(net)
+    out.write(f"net: {m['patches']} patches, {m['crease_edges']} crease edges, G1 error {m['max_g1_error_rad']:.3e} "
+              f"rad, frame closure error {m['closure_error']:.3e}\n")
+    for c in m["creases"]:
+        out.write(f"  crease {c['polyline']}: {c['edges']} edges, requested {c['requested_deg']:.6g} deg, measured "
+                  f"{c['measured_deg']:.6g} deg\n")
+    out.write("ok\n")
+    return 0
+
+
+def designs_tol():
+    from ..tolerance import DEFAULT_TOLERANCE
+    return DEFAULT_TOLERANCE
+
+
+def cmd_circularize(args, out):
+    import numpy as np
+
+    from ..mesh_io import read_obj, write_obj
+    from ..optimize import optimize
+    if not args.output.lower().endswith(".obj"):
+        raise CyclidicInputError(f"{args.output}: the output must be an .obj file", parameter="OUT")
+    mesh = read_obj(args.input)
+    res = optimize(mesh, args.mode, boundary=args.boundary, closeness=args.closeness, fairness=args.fairness,
+                   max_iter=args.max_iter)
+    out.write(f"{args.input}: {mesh.n_vertices} vertices, {mesh.n_faces} faces, mode {args.mode}\n")
+    out.write(f"  {res.message}\n")
+    out.write(f"  iterations {res.iterations}, max residual {res.max_residual:.3e} (target {res.target:.1e}), "
+              f"max displacement {res.max_displacement:.4g} (mean edge {res.mean_edge:.4g})\n")
+    worst = np.argsort(-res.residuals)[:10]
+    for f in worst:
+        out.write(f"  face {int(f):6d}: residual {res.residuals[f]:.3e}\n")
+    res.raise_if_failed()
+    write_obj(res.mesh, args.output)
+    out.write(f"  wrote {args.output}\n")
+    return 0
+
+
+def _workbench_install_module():
+    import importlib.util
+    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    path = os.path.join(here, "workbench", "install.py")
+    if not os.path.isfile(path):
+        raise RuntimeError(f"the FreeCAD workbench is not part of this installation (no {path})")
+    spec = importlib.util.spec_from_file_location("cyclidic_workbench_install", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def cmd_freecad_install(args, out):
+    mod = _workbench_install_module()
+    if args.uninstall:
+        removed = mod.uninstall(args.mod_dir)
+        out.write(("removed the workbench\n" if removed else "the workbench was not installed\n"))
+        return 0
+    target = mod.install(args.mod_dir, link=not args.copy)
+    out.write(f"installed the FreeCAD workbench in {target}\n")
+    return 0
+
+
+COMMANDS = {"templates": cmd_templates, "build": cmd_build, "check": cmd_check, "circularize": cmd_circularize,
+            "freecad-install": cmd_freecad_install}
+
+
+def main(argv=None, stdout=None, stderr=None) -> int:
+    """Run the command line; returns the exit status (0 ok, 2 bad input, 1 internal error)."""
+    out = stdout or sys.stdout
+    err = stderr or sys.stderr
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        args = parser().parse_args(argv)
+    except _BadInput as exc:
+        err.write(f"{exc}\n")
+        return 2
+    except SystemExit as exc:  # --help / --version
+        return int(exc.code or 0)
+    if not args.command:
+        parser().print_help(out)
+        return 2
+    source = getattr(args, "source", None) or getattr(args, "input", None)
+    try:
+        return COMMANDS[args.command](args, out)
+    except CyclidicInputError as exc:
+        err.write(_message(exc, source if source and os.path.exists(str(source)) else None) + "\n")
+        return 2
+    except KeyboardInterrupt:
+        err.write(f"{PROG}: interrupted\n")
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the internal-error exit
+        err.write(f"{PROG}: internal error: {type(exc).__name__}: {exc}\n")
+        if os.environ.get("CYCLIDIC_DEBUG"):
+            traceback.print_exc(file=err)
+        else:
+            err.write(f"{PROG}: (set CYCLIDIC_DEBUG=1 for the traceback)\n")
+        return 1

@@ -1,0 +1,455 @@
+"""The whole job behind ``cyclidic-cad build``: source -> net -> fabrication -> OCCT -> files.
+
+Every stage is a function so that the templates, the tests and the command line share it:
+
+* :func:`load` — a template name, a JSON net file or an OBJ quad mesh -> :class:`Source`
+  (an OBJ that is not circular goes through :func:`cyclidic_cad.optimize.circularize`);
+* :func:`make_net` — the seed frame given, or the fair frame (:func:`cyclidic_cad.fair` started
+  from the natural frame);
+* :func:`measure_net` — invariants measured on the patches (circularity, G1, crease angles);
+* :func:`build` — fabrication model, OCCT shell and solids, STEP/BREP/GLB/STL/CSV/PNG written
+  into a temporary directory and moved into place only when everything succeeded, and the
+  report dictionary.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import designs
+from ..errors import CyclidicInputError
+from ..mesh_io import NetSpec, read_source
+from ..net import CyclidicNet
+from ..tolerance import DEFAULT_TOLERANCE, Tolerance
+from .progress import Progress, status
+
+__all__ = ["Source", "BuildOptions", "load", "make_net", "measure_net", "build", "FORMATS", "parse_panels",
+           "UNIT_METRES"]
+
+FORMATS = ("step", "brep", "glb", "stl", "png", "csv")
+DEFAULT_FORMATS = ("step", "png")
+UNIT_METRES = {"m": 1.0, "mm": 0.001}
+
+
+@dataclass
+class Source:
+    """A loaded input: the net specification, where it came from, and what was done to it."""
+
+    spec: NetSpec
+    kind: str                      # "template" | "json" | "obj"
+    path: str | None = None
+    design: object = None          # designs.DesignResult for a template
+    notes: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+
+
+class SourceError(CyclidicInputError):
+    """A SOURCE argument that names no template and no readable file."""
+
+
+def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TOLERANCE,
+         circularize: bool = True) -> Source:
+    """Load ``source``: a template name (``overrides`` set its parameters), ``*.json`` or
+    ``*.obj``.  An OBJ mesh that is not circular is circularized (the result is reported in
+    ``notes``); with ``circularize=False`` it is returned as it is."""
+    overrides = dict(overrides or {})
+    t0 = time.perf_counter()
+    ext = os.path.splitext(source)[1].lower()
+    if ext in (".json", ".obj") or os.sep in source or os.path.exists(source):
+        if overrides:
+            raise CyclidicInputError(f"--set applies to templates only ({source} is a file)",
+                                     parameter=sorted(overrides)[0])
+        if not os.path.exists(source):
+            raise SourceError(f"{source}: no such file", parameter="source")
+        spec = read_source(source)
+        kind = ext.lstrip(".")
+        src = Source(spec, kind, source)
+        src.timings["load"] = time.perf_counter() - t0
+        if kind == "obj" and circularize:
+            res = spec.mesh.circularity_residuals()
+            if not np.all(res <= tol.circularity):
+                from ..optimize import circularize as _circ
+                t1 = time.perf_counter()
+                with status("circularizing"):
+                    opt = _circ(spec.mesh, tol=tol)
+                opt.raise_if_failed()
+                spec.mesh = opt.mesh
+                src.notes["circularized"] = {"input_max_residual": float(np.max(res)),
+                                             "max_residual": opt.max_residual,
+                                             "max_displacement": opt.max_displacement,
+                                             "iterations": int(opt.iterations)}
+                src.timings["circularize"] = time.perf_counter() - t1
+        return src
+    d = designs.get(source)  # raises "unknown template" naming the known ones
+    res = d.build(**overrides)
+    src = Source(res.spec, "template", None, res)
+    src.notes["parameters"] = {**d.defaults(), **{k: designs.coerce(d, k, v) for k, v in overrides.items()}}
+    src.timings["template"] = time.perf_counter() - t0
+    return src
+
+
+def make_net(spec: NetSpec, fair: bool = False, tol: Tolerance = DEFAULT_TOLERANCE):
+    """The net of ``spec``: its own frame, or (no frame, or ``fair``) the fair frame.  Returns
+    ``(net, info)`` with the fairness energies when the frame was optimised."""
+    info = {}
+    if spec.frame is not None and not fair:
+        return CyclidicNet(spec.mesh, spec.frame, spec.creases, tol), {"frame": "given"}
+    from ..fairness import fair as _fair
+    start = CyclidicNet.natural(spec.mesh, spec.creases, tol) if spec.frame is None else \
+        CyclidicNet(spec.mesh, spec.frame, spec.creases, tol)
+    res = _fair(start)
+    info = {"frame": "fair", "energy_before": res.energy_before, "energy_after": res.energy_after,
+            "iterations": res.iterations}
+    return res.net, info
+
+
+def signed_crease_angles(net) -> np.ndarray:
+    """``(k,)`` signed angle of every crease edge (``net.crease_edges``), from the two patches'
+    corner normals at the edge's first vertex: ``atan2((nX x nY) . t, nX . nY)`` with ``t`` the
+    arc's tangent along the half-edge of face X (positive = ridge)."""
+    mesh = net.mesh
+    ce = net.crease_edges
+    if not len(ce):
+        return np.zeros(0)
+    ef, es = mesh.edge_faces[ce], mesh.edge_sides[ce]
+    X, sx, Y, sy = ef[:, 0], es[:, 0], ef[:, 1], es[:, 1]
+    cn = net.corner_normals
+    nX = cn[X, sx]                       # X runs lo -> hi: lo is its corner sx
+    nY = cn[Y, (sy + 1) % 4]             # Y runs hi -> lo: lo is its corner sy + 1
+    t = net.edge_tangents()[ce]          # at lo, towards hi
+    return np.arctan2(np.einsum("ij,ij->i", np.cross(nX, nY), t), np.einsum("ij,ij->i", nX, nY))
+
+
+def measure_net(net, samples: int = 9) -> dict:
+    """Invariants of a net measured on its patches."""
+    mesh = net.mesh
+    inner, ang = net.normal_jumps(samples)
+    cr = net.crease_of_edge[inner]
+    smooth = ang[cr < 0]
+    out = {
+        "patches": int(mesh.n_faces),
+        "vertices": int(mesh.n_vertices),
+        "crease_edges": int(len(net.crease_edges)),
+        "max_circularity_error": float(mesh.circularity_residuals().max()),
+        "max_g1_error_rad": float(smooth.max()) if smooth.size else 0.0,
+        "max_edge_point_mismatch": float(net.edge_point_mismatch),
+        "closure_error": float(getattr(net, "closure_error", 0.0) or 0.0),
+    }
+    signed = signed_crease_angles(net)
+    ce = net.crease_edges
+    creases, measured, err = [], [], 0.0
+    for k, c in enumerate(net.creases):
+        on = cr == k
+        mags = ang[on]
+        sg = signed[net.crease_of_edge[ce] == k]
+        sign = float(np.sign(np.mean(sg))) if sg.size else 1.0
+        m = sign * float(mags.mean()) if mags.size else float("nan")
+        spread = float(mags.max() - mags.min()) if mags.size else 0.0
+        e = float(np.max(np.abs(mags - abs(c.angle)))) if mags.size else 0.0
+        err = max(err, e, float(np.max(np.abs(sg - c.angle))) if sg.size else 0.0)
+        creases.append({"polyline": k, "edges": len(c.edges), "requested_rad": c.angle, "measured_rad": m,
+                        "requested_deg": math.degrees(c.angle), "measured_deg": math.degrees(m),
+                        "spread_along_polyline_rad": spread})
+        measured.append(m)
+    out["crease_angles_rad"] = measured
+    out["max_crease_angle_error_rad"] = err
+    out["creases"] = creases
+    pts = net.patches.points
+    w = net.patches.weights
+    out["min_weight"] = float(w.min())
+    out["bounding_box"] = [np.nanmin(pts.reshape(-1, 3), axis=0).tolist(), np.nanmax(pts.reshape(-1, 3), axis=0).tolist()]
+    return out
+
+
+# ---------------------------------------------------------------------- options
+def parse_panels(text):
+    """``--panels``: ``none``, ``N``, ``NUxNV`` or ``size=L`` -> ``(counts, target)`` or None."""
+    if text is None:
+        return None
+    t = str(text).strip().lower()
+    if t in ("none", "0", "off", "no"):
+        return "none"
+    try:
+        if t.startswith("size="):
+            L = float(t[5:])
+            if not (math.isfinite(L) and L > 0):
+                raise ValueError
+            return (None, L)
+        if "x" in t:
+            a, b = t.split("x", 1)
+            cu, cv = int(a), int(b)
+            if cu < 1 or cv < 1:
+                raise ValueError
+            return ((cu, cv), None)
+        n = int(t)
+        if n < 1:
+            raise ValueError
+        return (n, None)
+    except ValueError:
+        raise CyclidicInputError(f"--panels must be 'none', N, NUxNV or size=L, got {text!r}",
+                                 parameter="panels") from None
+
+
+@dataclass
+class BuildOptions:
+    out: str = "out"
+    name: str | None = None
+    unit: str | None = None                # output unit; default: the input's
+    panels: object = None                  # parse_panels() result, None = the default
+    beams: str = "all"
+    members: bool = True
+    nodes: str = "none"
+    fair: bool = False
+    formats: tuple = DEFAULT_FORMATS
+    panel_thickness: float = 0.02          # in metres (scaled to the model's unit)
+    beam_height: float = 0.10
+    beam_width: float = 0.04
+    png_size: tuple = (960, 640)
+    check_step: bool = True
+    tol: Tolerance = DEFAULT_TOLERANCE
+
+
+def parse_formats(text) -> tuple:
+    if text is None:
+        return DEFAULT_FORMATS
+    fm = tuple(dict.fromkeys(f.strip().lower() for f in str(text).split(",") if f.strip()))
+    bad = [f for f in fm if f not in FORMATS]
+    if bad or not fm:
+        raise CyclidicInputError(f"unknown format(s) {bad or [text]} (formats: {', '.join(FORMATS)})",
+                                 parameter="format")
+    return fm
+
+
+# ---------------------------------------------------------------------- build
+def _fabrication_spec(opts: BuildOptions, panels, scale_to_model: float):
+    from ..fabrication import FabricationSpec
+    counts, target = panels
+    return FabricationSpec(counts=counts if counts is not None else 1, target=target,
+                           panel_thickness=opts.panel_thickness * scale_to_model,
+                           panels=True, beams=opts.beams,
+                           beam_height=opts.beam_height * scale_to_model,
+                           beam_width=opts.beam_width * scale_to_model,
+                           members=opts.members, nodes=opts.nodes)
+
+
+class _Timer:
+    def __init__(self):
+        self.t = {}
+
+    def __call__(self, name):
+        timer = self
+
+        class _T:
+            def __enter__(self_):
+                self_.t0 = time.perf_counter()
+
+            def __exit__(self_, *exc):
+                timer.t[name] = timer.t.get(name, 0.0) + time.perf_counter() - self_.t0
+                return False
+        return _T()
+
+
+def _count_faces(shape) -> int:
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    n = 0
+    ex = TopExp_Explorer(shape, TopAbs_FACE)
+    while ex.More():
+        n += 1
+        ex.Next()
+    return n
+
+
+def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
+    """Build everything for ``src`` into ``opts.out`` and return the report dictionary.
+
+    Files are made in a temporary directory inside ``opts.out`` and moved into place at the end;
+    on any error the temporary directory is removed (and ``opts.out`` too if this call created
+    it and it is empty), so nothing half-written is left.
+    """
+    T = _Timer()
+    t_all = time.perf_counter()
+    spec = src.spec
+    name = opts.name or spec.name or "model"
+    if not name or any(c in name for c in "/\\\0") or name.startswith("."):
+        raise CyclidicInputError(f"bad output name {name!r}", parameter="name")
+    in_unit = spec.unit or "m"
+    out_unit = opts.unit or in_unit
+    if out_unit not in UNIT_METRES:
+        raise CyclidicInputError(f"--unit must be m or mm, got {out_unit!r}", parameter="unit")
+    factor = UNIT_METRES[in_unit] / UNIT_METRES[out_unit]   # model coordinates -> output unit
+    with T("net"):
+        net, frame_info = make_net(spec, opts.fair, opts.tol)
+    if factor != 1.0:
+        from ..mobius import scale
+        with T("net"):
+            net = scale(net, factor)
+    with T("measure"):
+        report = {"name": name, "source": src.path or spec.name, "source_kind": src.kind, "unit": out_unit}
+        report.update(measure_net(net))
+        report["frame"] = frame_info
+    if src.notes:
+        report.update(src.notes)
+    panels = opts.panels
+    if panels is None:
+        panels = (src.design.panels if src.design is not None else 2, None)
+    metres_to_model = 1.0 / UNIT_METRES[out_unit]
+    fab = None
+    if panels != "none":
+        from ..fabrication import fabricate
+        with T("fabrication"):
+            fab = fabricate(net, _fabrication_spec(opts, panels, metres_to_model), tol=opts.tol)
+            fr = fab.report()
+        report.update({
+            "panels": fr.panels, "beams": fr.beams, "members": fr.members, "nodes": fr.nodes,
+            "max_panel_planarity": fr.worst_panel_planarity,
+            "max_panel_circularity": fr.worst_panel_circularity,
+            "max_node_torsion_rad": fr.worst_torsion,
+            "max_offset_error": fr.worst_offset_distance_error,
+            "max_solid_planarity": fr.worst_solid_planarity,
+            "min_solid_volume": fr.min_solid_volume,
+            "fabrication": {k: v for k, v in fr.as_dict().items() if k != "extra"},
+        })
+        report["max_circularity_error"] = max(report["max_circularity_error"], fr.worst_panel_circularity)
+    else:
+        report.update({"panels": 0, "beams": 0, "members": 0, "nodes": 0, "max_panel_planarity": 0.0,
+                       "max_node_torsion_rad": 0.0, "max_offset_error": 0.0})
+    fmts = tuple(opts.formats)
+    out_dir = os.path.abspath(opts.out)
+    created = not os.path.exists(out_dir)
+    os.makedirs(out_dir, exist_ok=True)
+    tmp = tempfile.mkdtemp(prefix=f".{name}.", suffix=".part", dir=out_dir)
+    written = []
+    try:
+        def path(ext):
+            return os.path.join(tmp, f"{name}.{ext}")
+        needs_occ = any(f in fmts for f in ("step", "brep", "glb", "stl"))
+        report["step_valid"] = None
+        if needs_occ:
+            model = _occ_model(net, fab, name, T, report, progress_stream)
+            if "step" in fmts:
+                from ..occ import export_step
+                with T("step"), status("writing STEP", progress_stream):
+                    export_step(path("step"), model, unit=out_unit, name=name)
+                written.append("step")
+                if opts.check_step:
+                    with T("step_check"), status("re-reading STEP", progress_stream):
+                        report["step_valid"], report["step_faces"] = _check_step(path("step"), out_unit, model)
+                report["step_bytes"] = os.path.getsize(path("step"))
+            if "brep" in fmts:
+                from ..occ import export_brep
+                with T("brep"):
+                    export_brep(path("brep"), model)
+                written.append("brep")
+            if "glb" in fmts:
+                from ..occ import export_glb
+                with T("glb"), status("writing GLB", progress_stream):
+                    export_glb(path("glb"), model, unit=out_unit)
+                written.append("glb")
+            if "stl" in fmts:
+                from ..occ import export_stl
+                with T("stl"):
+                    export_stl(path("stl"), model)
+                written.append("stl")
+        if "csv" in fmts:
+            if fab is None:
+                raise CyclidicInputError("--format csv needs panels (the cutting list lists panels and beams)",
+                                         parameter="format")
+            with T("csv"):
+                fab.write_cutting_list(path("csv"))
+            written.append("csv")
+        if "png" in fmts:
+            from ..render import render_model
+            with T("png"), status("rendering", progress_stream):
+                render_model(net, path("png"), layout=fab.layout if fab is not None else None,
+                             beams=bool(fab is not None and fab.beams is not None),
+                             members=True, size=opts.png_size)
+            written.append("png")
+        report["files"] = [f"{name}.{e}" for e in written] + [f"{name}.report.json"]
+        report["timings_s"] = {**src.timings, **T.t, "total": time.perf_counter() - t_all
+                               + sum(src.timings.values())}
+        with open(path("report.json"), "w", encoding="utf-8") as fh:
+            json.dump(_jsonable(report), fh, indent=1, allow_nan=False)
+            fh.write("\n")
+        for e in written + ["report.json"]:
+            os.replace(path(e), os.path.join(out_dir, f"{name}.{e}"))
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if created:
+            try:
+                os.rmdir(out_dir)
+            except OSError:
+                pass
+        raise
+    shutil.rmtree(tmp, ignore_errors=True)
+    report["out_dir"] = out_dir
+    return report
+
+
+def _occ_model(net, fab, name, T, report, stream):
+    from ..occ import Group, Model, build_shell
+    with T("shell"), status("building faces", stream):
+        shell = build_shell(net)
+    report["surface_valid"] = bool(shell.is_valid())
+    report["crease_angles_occ_rad"] = [float(c.angle) for c in shell.crease_edges]
+    groups = list(shell.groups())
+    if fab is not None:
+        from ..fabrication.model import COLORS
+        from ..occ import solids as S
+        items = []
+        for gname, obj, fn in (("panels", fab.panels, S.planar_solid), ("beams", fab.beams, S.planar_solid),
+                               ("members", fab.members, S.member_solid), ("nodes", fab.nodes, S.node_solid)):
+            if obj is not None and len(obj):
+                items.append((gname, obj, fn))
+        total = sum(len(o) for _, o, _ in items)
+        with T("solids"), Progress("solids", total, stream=stream) as bar:
+            invalid = 0
+            for gname, obj, fn in items:
+                shapes = []
+                for i in range(len(obj)):
+                    shapes.append(fn(obj, i))
+                    bar.advance()
+                groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names)))
+        with T("solid_check"):
+            for g in groups[len(shell.groups()):]:
+                invalid += sum(not S.is_valid(s) for s in g.shapes)
+        report["invalid_solids"] = int(invalid)
+    return Model(name, groups)
+
+
+def _check_step(path, unit, model):
+    """Re-import with ``STEPControl_Reader``: valid shape and the same number of faces."""
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.STEPControl import STEPControl_Reader
+    r = STEPControl_Reader()
+    if r.ReadFile(path) != IFSelect_RetDone:
+        return False, 0
+    r.TransferRoots()
+    shape = r.OneShape()
+    n = _count_faces(shape)
+    expected = _count_faces(model.compound())
+    return bool(BRepCheck_Analyzer(shape).IsValid() and n == expected), n
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
