@@ -25,7 +25,7 @@ from OCP.BRepMesh import BRepMesh_IncrementalMesh
 from OCP.BRepTools import BRepTools
 from OCP.Interface import Interface_Static
 from OCP.Message import Message, Message_Fail, Message_ProgressRange
-from OCP.Quantity import Quantity_Color, Quantity_TOC_RGB
+from OCP.Quantity import Quantity_Color, Quantity_TOC_sRGB
 from OCP.RWGltf import RWGltf_CafWriter
 from OCP.RWMesh import RWMesh_CoordinateSystem_glTF, RWMesh_CoordinateSystem_Zup
 from OCP.StlAPI import StlAPI_Writer
@@ -219,18 +219,25 @@ def make_document(model: Model, unit: str = "m") -> TDocStd_Document:
     root = shapes.NewShape()
     TDataStd_Name.Set_s(root, TCollection_ExtendedString(model.name))
     loc = TopLoc_Location()
+    seen: dict = {}
     for g in model.groups:
         glabel = shapes.NewShape()
         TDataStd_Name.Set_s(glabel, TCollection_ExtendedString(g.name))
-        col = None if g.color is None else Quantity_Color(*g.color, Quantity_TOC_RGB)
+        col = None if g.color is None else Quantity_Color(*g.color, Quantity_TOC_sRGB)
         for s, nm in zip(g.shapes, g.names):
-            part = shapes.AddShape(s, False, False)
-            TDataStd_Name.Set_s(part, TCollection_ExtendedString(nm))
-            if col is not None:
-                for kind in (XCAFDoc_ColorGen, XCAFDoc_ColorSurf, XCAFDoc_ColorCurv):
-                    colors.SetColor(part, col, kind)
-            layers.SetLayer(part, TCollection_ExtendedString(g.layer))
-            comp = shapes.AddComponent(glabel, part, loc)
+            # a located shape is an instance of its unlocated part; one part per distinct shape
+            bare = s.Located(loc)
+            same = [lab for other, lab in seen.get(hash(bare), ()) if other.IsEqual(bare)]
+            part = same[0] if same else None
+            if part is None:
+                part = shapes.AddShape(bare, False, False)
+                seen.setdefault(hash(bare), []).append((bare, part))
+                TDataStd_Name.Set_s(part, TCollection_ExtendedString(nm))
+                if col is not None:
+                    for kind in (XCAFDoc_ColorGen, XCAFDoc_ColorSurf, XCAFDoc_ColorCurv):
+                        colors.SetColor(part, col, kind)
+                layers.SetLayer(part, TCollection_ExtendedString(g.layer))
+            comp = shapes.AddComponent(glabel, part, s.Location())
             TDataStd_Name.Set_s(comp, TCollection_ExtendedString(nm))
         if col is not None:
             colors.SetColor(glabel, col, XCAFDoc_ColorGen)
