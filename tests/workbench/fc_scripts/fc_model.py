@@ -1,0 +1,107 @@
+"""A whole model: creased net, panels, beams, members; fabrication invariants on FreeCAD's
+solids; save as .FCStd; STEP export read back."""
+import math
+import os
+
+import numpy as np
+
+import fc_harness as H
+
+
+def planar_faces(shape):
+    return all(type(f.Surface).__name__ == "Plane" for f in shape.Faces)
+
+
+def main(p):
+    import FreeCAD
+    import Part
+    from freecad.cyclidic_wb import export, make
+
+    doc = FreeCAD.newDocument("Model")
+    R, r = 3000.0, 1000.0
+    tor = make.make_primitive_mesh("Torus", doc, NU=4, NV=3, MajorRadius=R, MinorRadius=r,
+                                   UStart=0.0, UEnd=80.0, VStart=-60.0, VEnd=60.0)
+    net = make.make_net(tor)
+    doc.recompute()
+    mesh = net.Proxy.quad_mesh(net)
+    # crease along the middle u-line through vertex (2, 1)-(2, 2) ... : the v-edge at u index 2
+    nv = 4
+    make.add_crease(net, [(2 * nv + 1, 2 * nv + 2)], 25.0)
+    cu, cv = 2, 3
+    pan = make.make_panels(net, CountU=cu, CountV=cv, Thickness=50.0)
+    flat = make.make_panels(net, name="FlatPanels", CountU=cu, CountV=cv, Thickness=0.0)
+    beams = make.make_beams(net, CountU=cu, CountV=cv, BeamHeight=200.0, BeamWidth=40.0)
+    mem = make.make_members(net, CountU=cu, CountV=cv, BeamHeight=200.0, BeamWidth=80.0)
+    doc.recompute()
+    res = {"objects": {}}
+    for o in (tor, net, pan, flat, beams, mem):
+        res["objects"][o.Name] = {"state": list(o.State), "status": getattr(o, "Status", ""),
+                                  "valid": o.Shape.isValid(), "solids": len(o.Shape.Solids),
+                                  "faces": len(o.Shape.Faces)}
+    res["net_faces"] = int(mesh.n_faces)
+    res["net_edges"] = int(mesh.n_edges)
+    res["grid"] = [mesh.grid.rows, mesh.grid.cols]
+    res["counts"] = [cu, cv]
+    res["crease_measured"] = list(net.CreaseAnglesMeasured)
+    res["panels"] = {"all_planar": planar_faces(pan.Shape), "solid_count": pan.SolidCount,
+                     "min_volume": min(s.Volume for s in pan.Shape.Solids),
+                     "faces_per_solid": sorted({len(s.Faces) for s in pan.Shape.Solids}),
+                     "flat_planar": planar_faces(flat.Shape), "flat_faces": len(flat.Shape.Faces),
+                     "max_torsion": pan.MaxTorsion}
+    # panel corners lie on the net's surface (the panels are cut along the exact patches; with
+    # the crease the surface is a torus only on one side of it)
+    res["panels"]["corner_distance"] = max(net.Shape.distToShape(v)[0] for v in flat.Shape.Vertexes)
+    res["beams"] = {"all_planar": planar_faces(beams.Shape), "solid_count": beams.SolidCount,
+                    "min_volume": min(s.Volume for s in beams.Shape.Solids)}
+    res["members"] = {"types": sorted({type(f.Surface).__name__ for f in mem.Shape.Faces}),
+                      "solid_count": mem.SolidCount, "min_volume": min(s.Volume for s in mem.Shape.Solids)}
+    # save
+    fc = os.path.join(H.workdir(), "model.FCStd")
+    doc.saveAs(fc)
+    res["fcstd"] = fc
+    res["saved"] = {o.Name: {"faces": len(o.Shape.Faces), "solids": len(o.Shape.Solids),
+                             "type": o.Proxy.Type} for o in doc.Objects}
+    res["crease_indices"] = list(net.CreaseEdgeIndices)
+    # STEP
+    step = os.path.join(H.workdir(), "model.step")
+    res["export_counts"] = export.export_step(doc, step)
+    res["doc_objects_after_export"] = sorted(o.Name for o in doc.Objects)
+    rd = FreeCAD.newDocument("Readback")
+    import Import
+    # FreeCAD 0.20.2's headless STEP reader crashes (SIGSEGV) on an assembly with two parts in a
+    # group when it builds link groups; plain App::Part groups read fine.  (Private test profile.)
+    FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Mod/Import").SetBool("UseLinkGroup", False)
+    Import.insert(step, rd.Name)
+    parts = [o for o in rd.Objects if o.TypeId == "App::Part"]
+    res["step_parts"] = sorted(o.Label for o in parts)
+    groups = {}
+    for g in parts:
+        if g.Label in export.GROUPS:
+            shapes = [c for c in g.Group if hasattr(c, "Shape") and not c.Shape.isNull()]
+            groups[g.Label] = {"children": [c.Label for c in shapes],
+                               "solids": sum(len(c.Shape.Solids) for c in shapes),
+                               "faces": sum(len(c.Shape.Faces) for c in shapes),
+                               "edges": sum(len(c.Shape.Edges) for c in shapes)}
+            if g.Label == "surface":
+                sh = shapes[0].Shape
+                groups[g.Label]["surfaces"] = H.surface_info(sh)
+                # the read-back faces coincide with the net's own shell (a torus only on one
+                # side of the crease)
+                pts = np.concatenate([H.face_samples(f, 3) for f in sh.Faces])
+                groups[g.Label]["max_distance"] = max(
+                    net.Shape.distToShape(Part.Vertex(FreeCAD.Vector(*q)))[0] for q in pts)
+                groups[g.Label]["valid"] = sh.isValid()
+                groups[g.Label]["shells"] = len(sh.Shells)
+            if g.Label == "creases":
+                sh = shapes[0].Shape
+                # the crease arcs lie on both sides' surfaces; the near side is the torus
+                groups[g.Label]["on_torus"] = float(max(
+                    H.torus_distance(np.array([[q.x, q.y, q.z] for q in e.discretize(9)]), R, r).max()
+                    for e in sh.Edges))
+    res["step_groups"] = groups
+    whole = Part.read(step)
+    res["step_read"] = {"valid": whole.isValid(), "solids": len(whole.Solids), "faces": len(whole.Faces)}
+    return res
+
+
+H.run(main)

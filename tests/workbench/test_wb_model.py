@@ -1,0 +1,106 @@
+"""A whole model in freecadcmd: fabrication parts, save and reopen, STEP export read back."""
+import shutil
+
+import pytest
+
+pytestmark = pytest.mark.skipif(shutil.which("freecadcmd") is None and shutil.which("FreeCADCmd") is None,
+                                reason="freecadcmd is not installed")
+
+
+@pytest.fixture(scope="module")
+def model(freecad):
+    return freecad.run("fc_model.py")
+
+
+@pytest.fixture(scope="module")
+def reopened(freecad, model):
+    return freecad.run("fc_reopen.py", fcstd=model["fcstd"])
+
+
+def test_all_objects_recompute_valid(model):
+    for name, o in model["objects"].items():
+        assert "Invalid" not in o["state"], (name, o["status"])
+        assert o["valid"], name
+
+
+def test_panels_are_planar_solids_on_the_surface(model):
+    rows, cols = model["grid"]
+    cu, cv = model["counts"]
+    n = rows * cols * cu * cv
+    p = model["panels"]
+    assert p["solid_count"] == n == model["objects"]["Panels"]["solids"]
+    assert p["all_planar"] and p["faces_per_solid"] == [6] and p["min_volume"] > 0
+    assert p["flat_planar"] and p["flat_faces"] == n
+    assert p["corner_distance"] < 1e-6
+    assert p["max_torsion"] < 1e-9
+
+
+def test_beams_are_planar_solids_one_per_panel_edge(model):
+    rows, cols = model["grid"]
+    cu, cv = model["counts"]
+    R, C = rows * cu, cols * cv
+    edges = R * (C + 1) + (R + 1) * C
+    b = model["beams"]
+    assert b["solid_count"] == edges == model["objects"]["Beams"]["solids"]
+    assert b["all_planar"] and b["min_volume"] > 0
+
+
+def test_members_follow_the_net_arcs(model):
+    m = model["members"]
+    assert m["solid_count"] == model["net_edges"] == model["objects"]["Members"]["solids"]
+    assert set(m["types"]) <= {"Plane", "Cone", "Cylinder", "Toroid", "SurfaceOfRevolution"}
+    assert m["min_volume"] > 0
+
+
+def test_crease_measured_in_the_model(model):
+    assert model["crease_measured"] == pytest.approx([25.0] * len(model["crease_measured"]), abs=1e-7)
+    assert len(model["crease_measured"]) == model["grid"][1]  # a v-line: one edge per column
+
+
+def test_reopened_document_restores_and_recomputes(model, reopened):
+    for name, saved in model["saved"].items():
+        r = reopened["restored"][name]
+        assert r["type"] == saved["type"]
+        assert r["module"].startswith("freecad.cyclidic_wb.objects.")
+        assert r["faces_loaded"] == saved["faces"]
+        c = reopened["recomputed"][name]
+        assert "Invalid" not in c["state"] and c["valid"], name
+        assert c["faces"] == saved["faces"] and c["solids"] == saved["solids"], name
+    assert reopened["crease_indices"] == model["crease_indices"]
+    assert reopened["crease_measured"] == pytest.approx(model["crease_measured"], abs=1e-9)
+
+
+def test_reopened_document_is_still_parametric(reopened):
+    ch = reopened["changed"]
+    assert ch["net_faces"] == 5 * 3
+    assert ch["crease_measured"] == pytest.approx([10.0] * 3, abs=1e-7)
+    assert "Invalid" not in ch["panels_state"] and ch["panels_solids"] == 5 * 3 * 2 * 3
+
+
+def test_step_export_leaves_the_document_alone(model):
+    assert model["doc_objects_after_export"] == sorted(model["saved"])
+
+
+def test_step_has_the_groups(model):
+    assert model["export_counts"] == {"surface": 1, "creases": 1, "panels": 2, "beams": 1, "members": 1}
+    g = model["step_groups"]
+    assert set(g) == {"surface", "creases", "panels", "beams", "members"}
+    assert g["panels"]["solids"] == model["panels"]["solid_count"]
+    assert g["beams"]["solids"] == model["beams"]["solid_count"]
+    assert g["members"]["solids"] == model["members"]["solid_count"]
+    assert g["creases"]["edges"] == len(model["crease_measured"])
+    assert g["creases"]["on_torus"] < 1e-9 * 3000.0
+
+
+def test_step_surface_reads_back_exact(model):
+    s = model["step_groups"]["surface"]
+    assert s["valid"] and s["shells"] == 1 and s["faces"] == model["net_faces"]
+    assert all(f["bspline"] and f["rational"] and f["udeg"] == 2 == f["vdeg"] for f in s["surfaces"])
+    assert s["max_distance"] < 1e-6
+    assert s["edges"] == model["net_edges"]  # still one shared edge per mesh edge
+
+
+def test_step_file_reads_as_a_valid_shape(model):
+    r = model["step_read"]
+    assert r["valid"]
+    assert r["solids"] == sum(model[k]["solid_count"] for k in ("panels", "beams", "members"))
