@@ -1,0 +1,48 @@
+"""The four-patch generalized cyclidic net of Fig. 6 (one crease).
+
+The four-patch generalized cyclidic net of seed 000, Fig. 6: a 3 x 3 circular mesh on a
+torus with one crease through its middle vertex.  The seed side stays on the torus; across
+the crease the frame turns by crease_deg (positive = ridge).
+
+CadQuery / CQ-editor script (cqgi style: the assignments below are the parameters, the result
+is passed to show_object).  The same design from the command line, with any parameter changed:
+
+    cyclidic-cad build four_patch_crease --set crease_deg=30.0
+"""
+import cadquery as cq
+
+from cyclidic_cad import CyclidicNet, designs
+from cyclidic_cad.integrations import cadquery as cqc
+from cyclidic_cad.occ import build_shell
+
+crease_deg = 30.0  # crease angle (deg; positive = ridge)
+R = 4.0  # torus major radius
+r = 2.0  # torus minor radius
+u_extent = 0.9  # angle covered along the parallels (rad)
+v_extent = 1.2  # angle covered along the meridians (rad)
+panels = 0  # panels per patch shown as solids (0: the surface and its creases only)
+
+design = designs.build("four_patch_crease", crease_deg=crease_deg,
+                       R=R,
+                       r=r,
+                       u_extent=u_extent,
+                       v_extent=v_extent)
+spec = design.spec
+net = CyclidicNet(spec.mesh, spec.frame, spec.creases)
+netshape = build_shell(net)
+surface = cqc.shell(netshape)
+creases = [edge for edge, _, _ in cqc.crease_edges(netshape)]
+
+if "show_object" not in globals():  # run as a plain script: describe instead of showing
+    def show_object(obj, name=None, options=None):
+        print(f"{name}: {type(obj).__name__} valid={obj.isValid()}")
+
+show_object(surface, name="surface", options={"color": (200, 200, 196)})
+if creases:
+    show_object(cq.Compound.makeCompound(creases), name="creases", options={"color": (214, 40, 28)})
+if panels:
+    from cyclidic_cad.fabrication import FabricationSpec, fabricate
+    from cyclidic_cad.occ.solids import planar_solids
+    fab = fabricate(net, FabricationSpec(counts=panels, beams="none"))
+    show_object(cq.Compound.makeCompound([cq.Solid(s) for s in planar_solids(fab.panels)]), name="panels",
+                options={"color": (140, 190, 230), "alpha": 0.2})
