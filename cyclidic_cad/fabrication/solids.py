@@ -284,7 +284,8 @@ class MemberSet:
     ``angle (k,)`` radians (right-hand rule).  A straight boundary arc (``angle == 0``) gives a
     prism: the profile extruded by ``extrusion (k, 3)``.
 
-    ``surfaces[i]``: the six faces of member ``i`` as dicts: ``{"type": "plane", "point", "normal"}``
+    ``eps``: the relative tolerance that decided plane / cylinder / cone.  ``centre_line (k, 2, 3)``: the bottom and top centre of the profile (on the node axis at
+    the member's start).  ``surfaces[i]``: the six faces of member ``i`` as dicts: ``{"type": "plane", "point", "normal"}``
     for the two end (meridian) planes and the revolved segments perpendicular to the axis, ``{"type":
     "cone", "location", "axis", "radius", "semi_angle"}`` (radius at ``location``, the radius
     grows as ``radius + z tan(semi_angle)`` along ``axis``) and ``{"type": "cylinder", ...}``.
@@ -298,6 +299,8 @@ class MemberSet:
     extrusion: np.ndarray
     surfaces: list
     data: dict
+    centre_line: np.ndarray | None = None
+    eps: float = 1e-9
 
     def __len__(self) -> int:
         return len(self.names)
@@ -373,7 +376,8 @@ def member_set(x0, x1, t0, n0, centre, axis, angle, lower: float, upper: float, 
     data = {"arc_length": arc_len, "radius": radius, "angle_deg": np.degrees(angle),
             "height": np.full(k, upper - lower), "width": np.full(k, float(width))}
     return MemberSet(list(names), prof, np.asarray(centre, dtype=float), np.asarray(axis, dtype=float),
-                     np.asarray(angle, dtype=float), extr, surfaces, data)
+                     np.asarray(angle, dtype=float), extr, surfaces, data,
+                     np.stack([x0 + lower * n0, x0 + upper * n0], axis=1), float(eps))
 
 
 # ---------------------------------------------------------------------- nodes

@@ -7,9 +7,9 @@ B-reps from its kernel-neutral descriptions:
   straight edge per pair of corners shared by its two faces, one ``Geom_Plane`` per face (the
   exact plane of the description, outward), wires oriented counter-clockwise about it — no
   sewing, no healing;
-* curved members by revolving the planar rectangular profile about the circle's axis
-  (``BRepPrimAPI_MakeRevol``): the revolved straight segments are exact cones, cylinders or
-  planes;
+* curved members face by face on the exact surfaces of their description (meridian planes at
+  the ends; the rectangle's sides swept about the circle's axis: cones, cylinders or planes),
+  with circle and line edges;
 * nodes as ``BRepPrimAPI_MakeCylinder``.
 
 :func:`fabrication_groups` gives the ``panels``, ``beams``, ``members`` and ``nodes`` groups of an
@@ -32,11 +32,12 @@ from OCP.BRepAdaptor import BRepAdaptor_Surface
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepGProp import BRepGProp
-from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism, BRepPrimAPI_MakeRevol
-from OCP.Geom import Geom_Line, Geom_Plane
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
+from OCP.Geom import Geom_Circle, Geom_ConicalSurface, Geom_CylindricalSurface, Geom_Line, Geom_Plane
+from OCP.Geom2d import Geom2d_Line
 from OCP.GeomAbs import (GeomAbs_BezierSurface, GeomAbs_BSplineSurface, GeomAbs_Cone, GeomAbs_Cylinder,
                          GeomAbs_Plane, GeomAbs_Sphere, GeomAbs_SurfaceOfRevolution, GeomAbs_Torus)
-from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Vec
+from OCP.gp import gp_Ax2, gp_Ax3, gp_Dir, gp_Dir2d, gp_Pnt, gp_Pnt2d, gp_Vec
 from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED
 from OCP.TopExp import TopExp_Explorer
@@ -122,20 +123,150 @@ def planar_solids(solids: PlanarSolids) -> list:
     return [_planar(solids.vertices[i], solids.faces, solids.planes[i], tol) for i in range(len(solids))]
 
 
+def _rotate(x, C, A, ang):
+    r = x - C
+    c, s = np.cos(ang), np.sin(ang)
+    return C + c * r + s * np.cross(A, r) + (1 - c) * np.dot(A, r) * A
+
+
+def _line_edge(B, p, q, vp, vq, tol):
+    d = q - p
+    L = float(np.linalg.norm(d))
+    E = TopoDS_Edge()
+    B.MakeEdge(E, Geom_Line(gp_Pnt(*p.tolist()), gp_Dir(*(d / L).tolist())), tol)
+    B.Add(E, vp.Oriented(TopAbs_FORWARD))
+    B.Add(E, vq.Oriented(TopAbs_REVERSED))
+    B.Range(E, 0.0, L)
+    return E
+
+
+def _vertex(B, p, tol):
+    v = TopoDS_Vertex()
+    B.MakeVertex(v, gp_Pnt(*p.tolist()), tol)
+    return v
+
+
+def _wire(B, parts):
+    W = TopoDS_Wire()
+    B.MakeWire(W)
+    for E, forward in parts:
+        B.Add(W, E if forward else E.Reversed())
+    W.Closed(True)
+    return W
+
+
+def _outward(F, surf, u, v, out):
+    """Reverse face ``F`` unless the normal of ``surf`` at ``(u, v)`` points along ``out``."""
+    p, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
+    surf.D1(u, v, p, du, dv)
+    n = du.Crossed(dv)
+    if n.X() * out[0] + n.Y() * out[1] + n.Z() * out[2] < 0:
+        F.Reverse()
+    return F
+
+
 def member_solid(members: MemberSet, i: int):
-    """Member ``i``: its rectangular profile revolved about its circle's axis (or extruded
-    along a straight boundary)."""
+    """Member ``i``: its rectangular profile swept about its circle's axis, built face by face on
+    exact surfaces (two meridian planes; for the four revolved segments ``Geom_ConicalSurface``,
+    ``Geom_CylindricalSurface`` or ``Geom_Plane`` as :attr:`MemberSet.surfaces` says), with
+    circle and line edges and their exact parameter curves.  (``BRepPrimAPI_MakeRevol`` is not
+    used: it silently turns slightly conical faces into cylinders.)  A straight boundary arc
+    gives a prism."""
     P = members.profile[i]
-    poly = BRepBuilderAPI_MakePolygon()
-    for x, y, z in P.tolist():
-        poly.Add(gp_Pnt(x, y, z))
-    poly.Close()
-    face = BRepBuilderAPI_MakeFace(poly.Wire(), True).Face()
+    tol = _tolerance(P)
     if members.angle[i] == 0.0:
+        poly = BRepBuilderAPI_MakePolygon()
+        for x, y, z in P.tolist():
+            poly.Add(gp_Pnt(x, y, z))
+        poly.Close()
+        face = BRepBuilderAPI_MakeFace(poly.Wire(), True).Face()
         return BRepPrimAPI_MakePrism(face, gp_Vec(*members.extrusion[i].tolist())).Shape()
-    ax = gp_Ax1(gp_Pnt(*members.axis_point[i].tolist()), gp_Dir(*members.axis_dir[i].tolist()))
-    mk = BRepPrimAPI_MakeRevol(face, ax, float(members.angle[i]), True)
-    return mk.Shape()
+    C, A, th = members.axis_point[i], members.axis_dir[i], float(members.angle[i])
+    Q = np.array([_rotate(p, C, A, th) for p in P])
+    rel = P - C
+    z = rel @ A
+    radial = rel - np.outer(z, A)
+    r = np.linalg.norm(radial, axis=1)
+    X = radial[0] / r[0]
+    gA, gX = gp_Dir(*A.tolist()), gp_Dir(*X.tolist())
+    B = BRep_Builder()
+    vP = [_vertex(B, p, tol) for p in P]
+    vQ = [_vertex(B, q, tol) for q in Q]
+    start = [_line_edge(B, P[j], P[(j + 1) % 4], vP[j], vP[(j + 1) % 4], tol) for j in range(4)]
+    end = [_line_edge(B, Q[j], Q[(j + 1) % 4], vQ[j], vQ[(j + 1) % 4], tol) for j in range(4)]
+    arcs = []
+    for k in range(4):
+        c = C + z[k] * A
+        E = TopoDS_Edge()
+        circ = Geom_Circle(gp_Ax2(gp_Pnt(*c.tolist()), gA, gX), float(r[k]))
+        B.MakeEdge(E, circ, tol)
+        B.Add(E, vP[k].Oriented(TopAbs_FORWARD))
+        B.Add(E, vQ[k].Oriented(TopAbs_REVERSED))
+        B.Range(E, 0.0, th)
+        arcs.append(E)
+    centroid = P.mean(axis=0)
+    shell = TopoDS_Shell()
+    B.MakeShell(shell)
+    # end (meridian) planes
+    m0 = np.cross(A, X)
+    for loop, edges, out in ((P, start, -m0), (Q, end, _rotate(C + m0, C, A, th) - C)):
+        nrm = np.cross(loop[1] - loop[0], loop[2] - loop[1])
+        F = TopoDS_Face()
+        B.MakeFace(F, Geom_Plane(gp_Pnt(*loop[0].tolist()), gp_Dir(*nrm.tolist())), tol)
+        B.Add(F, _wire(B, [(e, True) for e in edges]))
+        if nrm @ out < 0:
+            F.Reverse()
+        B.Add(shell, F)
+    # revolved faces
+    for j in range(4):
+        k = (j + 1) % 4
+        dz, dr = z[k] - z[j], r[k] - r[j]
+        ln = np.hypot(dz, dr)
+        loc = gp_Pnt(*(C + z[j] * A).tolist())
+        ax3 = gp_Ax3(loc, gA, gX)
+        mid = 0.5 * (P[j] + P[k])
+        out = _rotate(mid, C, A, 0.5 * th) - _rotate(centroid, C, A, 0.5 * th)
+        F = TopoDS_Face()
+        if abs(dz) <= members_eps(members) * ln:  # plane perpendicular to the axis
+            surf = Geom_Plane(ax3)
+            B.MakeFace(F, surf, tol)
+            a, b = (j, k) if r[j] < r[k] else (k, j)
+            W = _wire(B, [(start[j], a == j), (arcs[b], True), (end[j], a != j), (arcs[a], False)])
+            B.Add(F, W)
+            uv = (0.5 * (r[j] + r[k]) * np.cos(0.5 * th), 0.5 * (r[j] + r[k]) * np.sin(0.5 * th))
+        else:
+            if abs(dr) <= members_eps(members) * ln:
+                surf = Geom_CylindricalSurface(ax3, float(r[j]))
+                v1 = dz
+            else:
+                alpha = float(np.arctan(dr / dz))
+                surf = Geom_ConicalSurface(ax3, alpha, float(r[j]))
+                v1 = dz / np.cos(alpha)
+            B.MakeFace(F, surf, tol)
+            sg = 1.0 if v1 > 0 else -1.0
+            a, b = (j, k) if v1 > 0 else (k, j)
+            va, vb = min(0.0, v1), max(0.0, v1)
+            W = _wire(B, [(arcs[a], True), (end[j], a == j), (arcs[b], False), (start[j], a != j)])
+            B.Add(F, W)
+            for E, u0 in ((start[j], 0.0), (end[j], th)):
+                B.UpdateEdge(E, Geom2d_Line(gp_Pnt2d(u0, 0.0), gp_Dir2d(0.0, sg)), F, tol)
+            for E, v in ((arcs[j], 0.0), (arcs[k], v1)):
+                B.UpdateEdge(E, Geom2d_Line(gp_Pnt2d(0.0, v), gp_Dir2d(1.0, 0.0)), F, tol)
+            for E, lo, hi in ((start[j], 0.0, ln), (end[j], 0.0, ln), (arcs[j], 0.0, th), (arcs[k], 0.0, th)):
+                B.Range(E, F, lo, hi)
+            uv = (0.5 * th, 0.5 * (va + vb))
+        _outward(F, surf, uv[0], uv[1], out)
+        B.Add(shell, F)
+    shell.Closed(True)
+    S = TopoDS_Solid()
+    B.MakeSolid(S)
+    B.Add(S, shell)
+    return S
+
+
+def members_eps(members: MemberSet) -> float:
+    """The relative tolerance that decided plane / cylinder / cone in :attr:`MemberSet.surfaces`."""
+    return float(getattr(members, "eps", 1e-9))
 
 
 def member_solids(members: MemberSet | None) -> list:

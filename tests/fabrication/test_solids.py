@@ -1,0 +1,270 @@
+"""Kernel-neutral solids: panels, beams (central plane, ends through the node axes, mitres),
+curved members (exact cones of normals), nodes, report and cutting list."""
+import csv
+import io
+
+import numpy as np
+import pytest
+
+from cyclidic_cad.fabrication import FabricationError, FabricationSpec, fabricate, panel_layout
+
+from .nets import nets, plane_distance
+
+NETS = nets()
+SPEC = FabricationSpec(counts=(2, 3), panel_thickness=0.02, joint_gap=0.0, beam_height=0.06, beam_width=0.015,
+                       members=True, member_height=0.06, nodes="all")
+
+
+@pytest.fixture(scope="module", params=sorted(NETS))
+def model(request):
+    return request.param, fabricate(NETS[request.param], SPEC)
+
+
+def test_panels_between_offsets(model):
+    _, m = model
+    lay, P = m.layout, m.panels
+    assert len(P) == lay.mesh.n_faces
+    scale = lay.net.mesh.scale
+    # with no gap the corners are the vertex offsets at the two distances
+    assert np.abs(P.vertices[:, :4] - lay.panel_corners(0.0)).max() < 1e-12 * scale
+    assert np.abs(P.vertices[:, 4:] - lay.panel_corners(0.02)).max() < 1e-12 * scale
+    assert P.planarity().max() < 1e-12
+    assert np.all(P.volumes() > 0)
+    # side faces hold the node axes (they are the beams' central planes)
+    for s in range(4):
+        pl = P.planes[:, 2 + s]
+        for c in (s, (s + 1) % 4):
+            for d in (-0.3, 0.5):
+                x = lay.mesh.quads[:, c] + d * lay.corner_axes[:, c]
+                assert np.abs(np.einsum("ki,ki->k", x, pl[:, :3]) - pl[:, 3]).max() < 1e-12 * scale
+
+
+def test_joint_gap():
+    lay = panel_layout(NETS["crease"], counts=2)
+    g = 0.004
+    m = fabricate(lay, FabricationSpec(joint_gap=g, beams="none"))
+    P = m.panels
+    pm = lay.mesh
+    inner = pm.interior_edges
+    X, sx, Y, sy = pm.edge_faces[inner, 0], pm.edge_sides[inner, 0], pm.edge_faces[inner, 1], pm.edge_sides[inner, 1]
+    smooth = ~lay.edge_on_crease[inner]
+    a, b = P.planes[X, 2 + sx], P.planes[Y, 2 + sy]
+    # facing side planes of neighbouring panels (smooth edges): opposite normals, g apart
+    assert np.abs(a[smooth, :3] + b[smooth, :3]).max() < 1e-12
+    assert np.abs(-(a[smooth, 3] + b[smooth, 3]) - g).max() < 1e-12
+    assert P.planarity().max() < 1e-12 and np.all(P.volumes() > 0)
+    # the panel shrank: every side face is g/2 from the base edge's central plane
+    base = pm.quads
+    for s in range(4):
+        d = np.einsum("ki,ki->k", base[:, s], P.planes[:, 2 + s, :3]) - P.planes[:, 2 + s, 3]
+        assert np.abs(d - g / 2).max() < 1e-12
+
+
+def test_beams(model):
+    _, m = model
+    lay, B = m.layout, m.beams
+    pm = lay.mesh
+    assert len(B) == pm.n_edges
+    E = pm.edges[m.beam_edges]
+    p0, p1 = pm.vertices[E[:, 0]], pm.vertices[E[:, 1]]
+    a = lay.edge_axes[m.beam_edges]
+    lo, hi = SPEC.beam_range
+    w = SPEC.beam_width
+    scale = lay.net.mesh.scale
+    assert B.planarity().max() < 1e-12
+    assert np.all(B.volumes() > 0)
+    # the central plane (midway between the side faces) holds the edge and both node axes
+    side_p, side_m = B.planes[:, 2], B.planes[:, 3]
+    assert np.abs(side_p[:, :3] + side_m[:, :3]).max() < 1e-15 * 10
+    assert np.abs(side_p[:, 3] + side_m[:, 3] - w).max() < 1e-12
+    n = side_p[:, :3]
+    mid = 0.5 * (side_p[:, 3] - side_m[:, 3])
+    for x in (p0, p1, p0 + 0.7 * a[:, 0], p1 - 0.4 * a[:, 1]):
+        assert np.abs(np.einsum("ki,ki->k", x, n) - mid).max() < 1e-12 * scale
+    # top and bottom faces hold the offset edges
+    for fi, d in ((0, hi), (1, lo)):
+        pl = B.planes[:, fi]
+        for x in (p0 + d * a[:, 0], p1 + d * a[:, 1]):
+            assert np.abs(np.einsum("ki,ki->k", x, pl[:, :3]) - pl[:, 3]).max() < 1e-12 * scale
+    # every end plane contains its node axis (the whole line)
+    for fi, p, ax in ((4, p0, a[:, 0]), (5, p0, a[:, 0]), (6, p1, a[:, 1]), (7, p1, a[:, 1])):
+        pl = B.planes[:, fi]
+        for s in (-1.0, 2.0):
+            x = p + s * ax
+            assert np.abs(np.einsum("ki,ki->k", x, pl[:, :3]) - pl[:, 3]).max() < 1e-12 * scale
+    # height along the axes and width
+    assert np.allclose(B.data["height"], hi - lo) and np.allclose(B.data["width"], w)
+    assert np.abs(B.data["length"] - np.linalg.norm(p1 - p0, axis=1)).max() < 1e-12 * scale
+
+
+def test_mitres_meet_in_common_planes():
+    """At an interior node of the smooth torus, consecutive beams end in one common plane
+    through the node axis (the bisector), with opposite outward normals."""
+    lay = panel_layout(NETS["closed"], counts=2)
+    m = fabricate(lay, FabricationSpec(beam_height=0.1, beam_width=0.03, panels=False))
+    B = m.beams
+    E = lay.mesh.edges[m.beam_edges]
+    v = 17
+    at = np.nonzero((E[:, 0] == v) | (E[:, 1] == v))[0]
+    assert len(at) == 4
+    planes = []
+    for b in at:
+        end = 0 if E[b, 0] == v else 1
+        planes += [B.planes[b, 4 + 2 * end], B.planes[b, 5 + 2 * end]]
+    planes = np.array(planes)
+    # every end plane pairs with exactly one other end plane that is the same plane reversed
+    match = np.abs(planes[:, None, :] + planes[None, :, :]).max(axis=-1) < 1e-12
+    assert np.all(match.sum(axis=1) == 1)
+    # and the shared faces coincide: the side edges on the mitre plane are the same lines
+    ax = lay.vertex_axes[v]
+    for pl in planes:
+        assert abs(ax @ pl[:3]) < 1e-12
+    # square joints: planes perpendicular to the central plane instead
+    sq = fabricate(lay, FabricationSpec(beam_height=0.1, beam_width=0.03, panels=False, beam_joint="square")).beams
+    assert np.abs(sq.planes[:, 4] - sq.planes[:, 5]).max() < 1e-12
+    assert np.abs(np.einsum("ki,ki->k", sq.planes[:, 4, :3], sq.planes[:, 2, :3])).max() < 1e-12
+
+
+def test_beam_families():
+    lay = panel_layout(NETS["open"], counts=(2, 3))
+    n = {f: len(fabricate(lay, FabricationSpec(beams=f, panels=False)).beam_edges) for f in
+         ("all", "boundaries", "interior", "u", "v")}
+    assert n["all"] == lay.mesh.n_edges
+    assert n["boundaries"] + n["interior"] == n["all"]
+    assert n["u"] + n["v"] == n["all"]
+    ecount = lay.counts[lay.strip_of_edge]
+    assert n["boundaries"] == ecount.sum()
+    assert fabricate(lay, FabricationSpec(beams="none")).beams is None
+
+
+def test_too_wide_beams_are_refused():
+    lay = panel_layout(NETS["open"], counts=(6, 6))
+    with pytest.raises(FabricationError, match="too short"):
+        fabricate(lay, FabricationSpec(beam_width=0.5, panels=False))
+
+
+def test_members_are_revolved_normal_cones(model):
+    """Member = profile revolved about the circle axis; the centre line of the profile swept
+    along the arc is the strip of patch normals along the boundary (evaluated on the patch; the
+    bisector of both patches' normals on a crease)."""
+    _, m = model
+    M = m.members
+    net = m.layout.net
+    ps = net.patches
+    mesh = net.mesh
+    lo, hi = SPEC.member_range
+    w = SPEC.beam_width
+    for e in range(mesh.n_edges):
+        # the profile is a w x (hi - lo) rectangle centred on the centre line
+        cl = M.centre_line[e]
+        prof = M.profile[e]
+        d0 = np.sort(np.linalg.norm(prof - cl[0], axis=1))
+        d1 = np.sort(np.linalg.norm(prof - cl[1], axis=1))
+        assert np.allclose(d0[:2], w / 2, atol=1e-12) and np.allclose(d1[:2], w / 2, atol=1e-12)
+        assert abs(np.linalg.norm(cl[1] - cl[0]) - (hi - lo)) < 1e-12
+        X = mesh.edge_faces[e, 0] if mesh.edge_faces[e, 0] >= 0 else mesh.edge_faces[e, 1]
+        sx = mesh.edge_sides[e, 0] if mesh.edge_faces[e, 0] >= 0 else mesh.edge_sides[e, 1]
+        t = np.linspace(0, 1, 7)[None]
+        P, N = ps.side_samples([X], [sx], t)
+        P, N = P[0], N[0]
+        if net.crease_of_edge[e] >= 0:
+            Y, sy = mesh.edge_faces[e, 1], mesh.edge_sides[e, 1]
+            rho = ps.shared_edge_ratio([X], [sx], [Y], [sy])[0]
+            tau = t / (t + rho * (1 - t))
+            _, N2 = ps.side_samples([Y], [sy], 1 - tau)
+            N = N + N2[0]
+            N /= np.linalg.norm(N, axis=1, keepdims=True)
+        C, A, ang = M.axis_point[e], M.axis_dir[e], M.angle[e]
+        for frac in (0.0, 0.4, 1.0):
+            s = lo + frac * (hi - lo)
+            q = P + s * N
+            pc = cl[0] + frac * (cl[1] - cl[0])
+            if ang == 0.0:  # straight boundary: a prism along the chord
+                d = M.extrusion[e] / np.linalg.norm(M.extrusion[e])
+                off = (q - pc) - np.outer((q - pc) @ d, d)
+                assert np.abs(off).max() < 1e-12 * mesh.scale
+                continue
+            z, z0 = (q - C) @ A, (pc - C) @ A
+            rr = np.linalg.norm((q - C) - np.outer(z, A), axis=1)
+            r0 = np.linalg.norm((pc - C) - z0 * A)
+            assert np.abs(z - z0).max() < 1e-10 * mesh.scale
+            assert np.abs(rr - r0).max() < 1e-10 * mesh.scale
+        assert abs(M.data["angle_deg"][e] - np.degrees(net.arc_angles()[e])) < 1e-9
+
+
+def test_member_surfaces_described_exactly(model):
+    _, m = model
+    M = m.members
+    for e in range(len(M)):
+        kinds = [s["type"] for s in M.surfaces[e]]
+        assert kinds[:2] == ["plane", "plane"] and set(kinds) <= {"plane", "cone", "cylinder"}
+        prof = M.profile[e]
+        for j, s in enumerate(M.surfaces[e][2:]):
+            p, q = prof[j], prof[(j + 1) % 4]
+            for x in (p, q, 0.3 * p + 0.7 * q):
+                if M.angle[e] == 0.0:
+                    assert s["type"] == "plane"
+                    assert abs((x - s["point"]) @ s["normal"]) < 1e-12
+                    continue
+                A, L = s.get("axis", s.get("normal")), s.get("location", s.get("point"))
+                z = (x - L) @ A
+                rr = np.linalg.norm((x - L) - z * A)
+                if s["type"] == "plane":
+                    assert abs(z) < 1e-12
+                elif s["type"] == "cylinder":
+                    assert abs(rr - s["radius"]) < 1e-12
+                else:
+                    # distance from the cone's generating line in the meridian plane
+                    al = s["semi_angle"]
+                    assert abs((rr - s["radius"]) * np.cos(al) - z * np.sin(al)) < 1e-12
+
+
+def test_nodes(model):
+    _, m = model
+    N = m.nodes
+    lay = m.layout
+    assert len(N) == lay.mesh.n_vertices
+    # the cylinder's axis is the node axis through the vertex
+    rel = N.base - lay.mesh.vertices
+    assert np.abs(np.cross(rel, lay.vertex_axes)).max() < 1e-12
+    assert len(set(N.names)) == len(N)
+
+
+def test_names_stable_and_unique(model):
+    name, m = model
+    again = fabricate(NETS[name], SPEC)
+    for a, b in ((m.panels, again.panels), (m.beams, again.beams), (m.members, again.members),
+                 (m.nodes, again.nodes)):
+        assert a.names == b.names
+        assert len(set(a.names)) == len(a.names)
+    assert m.beams.names[0].startswith("beam_p") and "_u" in m.beams.names[0]
+
+
+def test_report_and_cutting_list(model):
+    _, m = model
+    rep = m.report()
+    lay = m.layout
+    assert rep.worst_panel_planarity < 1e-9 and rep.worst_torsion < 1e-9
+    assert rep.worst_offset_distance_error < 1e-12 and rep.worst_offset_parallelism < 1e-9
+    q = lay.mesh.quads
+    # glass area from a triangulation of each panel (independent of the diagonal formula)
+    tri = 0.5 * (np.linalg.norm(np.cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]), axis=1)
+                 + np.linalg.norm(np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 0]), axis=1))
+    assert abs(rep.total_glass_area - tri.sum()) < 1e-9 * tri.sum()
+    L = lay.mesh.edge_lengths()
+    assert rep.min_panel_edge == pytest.approx(L.min()) and rep.max_panel_edge == pytest.approx(L.max())
+    assert rep.total_beam_length == pytest.approx(L.sum())
+    rows = list(csv.DictReader(io.StringIO(m.cutting_list())))
+    assert len(rows) == rep.panels + rep.beams + rep.members
+    ids = [r["id"] for r in rows]
+    assert len(set(ids)) == len(ids)
+    beams = [r for r in rows if r["kind"] == "beam"]
+    assert all(float(r["length"]) > 0 and float(r["overall_length"]) >= float(r["length"]) - 1e-9 for r in beams)
+    assert "worst_torsion" in rep.table()
+
+
+def test_cutting_list_file(tmp_path):
+    m = fabricate(NETS["open"], FabricationSpec(counts=2))
+    p = m.write_cutting_list(tmp_path / "cut.csv")
+    text = open(p).read()
+    assert text == m.cutting_list() and text.startswith("id,kind")
