@@ -63,15 +63,26 @@ def crease_edges(obj, **kwargs) -> list:
 def assembly(obj, name: str | None = None) -> cq.Assembly:
     """A ``cq.Assembly`` with one sub-assembly per named group (``surface``, ``creases``, and
     whatever the fabrication layer adds), parts named and coloured as in the
-    :class:`~cyclidic_cad.occ.export.Model`.  ``obj``: a net, a NetShape, a Model or groups."""
+    :class:`~cyclidic_cad.occ.export.Model` (a repeated name gets a ``" #2"`` suffix: cadquery
+    wants names unique over the tree).  ``obj``: a net, a NetShape, a Model or groups."""
     model: Model = as_model(to_netshape(obj) if isinstance(obj, CyclidicNet) else obj, name)
-    top = cq.Assembly(name=model.name)
+    used: set = set()
+
+    def unique(n: str) -> str:  # cadquery wants names unique over the whole tree
+        k, out = 1, n
+        while out in used:
+            k += 1
+            out = f"{n} #{k}"
+        used.add(out)
+        return out
+
+    top = cq.Assembly(name=unique(model.name))
     for g in model.groups:
-        sub = cq.Assembly(name=g.name)
+        sub = cq.Assembly(name=unique(g.name))
         color = None if g.color is None else cq.Color(*g.color)
         for s, nm in zip(g.shapes, g.names):
-            sub.add(cq.Shape.cast(s), name=nm, color=color)
-        top.add(sub, name=g.name)
+            sub.add(cq.Shape.cast(s), name=unique(nm), color=color)
+        top.add(sub)
     return top
 
 

@@ -1,0 +1,71 @@
+"""cadquery and build123d objects: usable with those libraries."""
+import numpy as np
+import pytest
+
+from cyclidic_cad.occ import build_shell, read_step
+
+from . import nets
+
+cq = pytest.importorskip("cadquery")
+bd = pytest.importorskip("build123d")
+
+from cyclidic_cad.integrations import build123d as b3d  # noqa: E402
+from cyclidic_cad.integrations import cadquery as cqc  # noqa: E402
+
+
+def test_cadquery_objects():
+    res = build_shell(nets.creased_random())
+    sh = cqc.shell(res)
+    assert isinstance(sh, cq.Shell) and sh.isValid() and len(sh.Faces()) == len(res.faces)
+    assert isinstance(cqc.shape(res), cq.Shell)
+    creases = cqc.crease_edges(res)
+    assert len(creases) == len(res.net.crease_edges)
+    assert all(isinstance(e, cq.Edge) and pid == 0 and abs(a - 0.3) < 1e-9 for e, pid, a in creases)
+    with pytest.raises(ValueError, match="not closed"):
+        cqc.solid(res)
+    solid = cqc.solid(nets.closed_torus())
+    assert isinstance(solid, cq.Solid) and abs(solid.Volume() - 2 * np.pi ** 2 * nets.R * nets.r ** 2) < 1e-9
+
+
+def test_workplane_plugin_and_crease_selector_fillet():
+    net, volume = nets.lens()
+    wp = cq.Workplane().cyclidicNet(net)
+    assert isinstance(wp.val(), cq.Solid) and len(wp.faces().vals()) == len(net.patches)
+    creases = wp.edges(cqc.CreaseSelector())
+    assert len(creases.vals()) == len(net.crease_edges)  # the C0 edges, found on the shape alone
+    one_ring = wp.edges(cqc.CreaseSelector(build_shell(net), polyline=0))
+    assert len(one_ring.vals()) == 0  # another build: other TopoDS edges
+    filleted = wp.edges(cqc.CreaseSelector()).fillet(0.05)
+    s = filleted.val()
+    assert s.isValid() and len(s.Faces()) > len(net.patches)
+    # ridges: the fillet removes a little material
+    assert volume - 0.01 < s.Volume() < volume - 1e-5
+
+
+def test_cadquery_assembly_and_its_step(tmp_path):
+    res = build_shell(nets.two_creases_random())
+    assy = cqc.assembly(res, name="vault")
+    assert assy.name == "vault" and set(assy.children[i].name for i in range(2)) == {"surface", "creases"}
+    path = str(tmp_path / "a.step")
+    assy.export(path)
+    back = read_step(path, unit="mm")
+    assert len(back.faces()) == len(res.faces)
+
+
+def test_build123d_objects_and_export_step(tmp_path):
+    res = build_shell(nets.creased_random())
+    sh = b3d.shell(res)
+    assert isinstance(sh, bd.Shell) and sh.is_valid and len(sh.faces()) == len(res.faces)
+    solid = b3d.shape(nets.closed_torus())
+    assert isinstance(solid, bd.Solid) and abs(solid.volume - 2 * np.pi ** 2 * nets.R * nets.r ** 2) < 1e-9
+    comp = b3d.compound(res, name="vault")
+    assert isinstance(comp, bd.Compound) and comp.label == "vault"
+    assert [c.label for c in comp.children] == ["surface", "creases"]
+    path = tmp_path / "b.step"
+    assert bd.export_step(comp, str(path))
+    back = read_step(path, unit="mm")
+    assert len(back.faces()) == len(res.faces)
+    text = path.read_text()
+    assert "PRODUCT('surface'" in text and "PRODUCT('crease 0 (17.1887 deg)'" in text
+    edges = b3d.crease_edges(res)
+    assert all(isinstance(e, bd.Edge) for e, _, _ in edges) and len(edges) == len(res.net.crease_edges)
