@@ -46,6 +46,20 @@ def test_crease_edges_carry_the_crease_angle(creases):
     assert seen == len(crease_edges)
 
 
+def test_crease_sign_follows_the_library_convention(creases):
+    """Positive = ridge: n_Y = R(t, phi) n_X, X the face running the edge lo -> hi."""
+    signed = creases["signed"]
+    n = 0
+    for poly, ang in zip(creases["polylines"], creases["angles_deg"]):
+        for e in poly:
+            for got in signed[_key(e)]:
+                assert abs(got - math.radians(ang)) < 1e-8, (e, got, ang)
+            n += 1
+    assert n == sum(len(p) for p in creases["polylines"])
+    others = [a for k, v in signed.items() if k not in {_key(e) for p in creases["polylines"] for e in p} for a in v]
+    assert others and max(abs(a) for a in others) < 1e-8
+
+
 def test_crease_edges_are_named_on_the_object(creases):
     by_index = {rec["index"]: k for k, rec in creases["edges"].items()}
     named = {by_index[i] for i in creases["crease_indices"]}

@@ -59,6 +59,7 @@ def main(p):
     res["crease_indices"] = list(net.CreaseEdgeIndices)
     res["edges"] = crease_report(net)
     res["boundary_vertices"] = [int(v) for v in mesh.boundary_vertices]
+    res["signed"] = signed_crease_angles(net, mesh, polys)
     # a crease that stops inside the surface is refused, naming the vertex
     bad = make.make_net(tor, name="BadNet")
     make.add_crease(bad, [polys[0][0]], 10.0, extend=False)
@@ -103,6 +104,52 @@ def main(p):
                      "max_distance_back": float(H.torus_distance(back, R, r).max()),
                      "mesh_circularity": mob.MaxCircularity, "scale": float(np.ptp(pts, axis=0).max())}
     return res
+
+
+def signed_crease_angles(net_obj, mesh, polys):
+    """Signed angle across each crease edge, the library's convention measured on FreeCAD's
+    faces: positive when ``n_Y = R(t, phi) n_X`` with X the face that runs the edge lo -> hi and
+    ``t`` the arc's tangent from lo to hi."""
+    import Part
+    sh = net_obj.Shape
+    V = mesh.vertices
+    tol = 1e-6 * mesh.scale
+    # shape face -> mesh face, by corner vertices
+    by_corners = {frozenset(int(x) for x in f): i for i, f in enumerate(mesh.faces)}
+    out = {}
+    for e in sh.Edges:
+        k = H.edge_key(e, V, tol)
+        if k is None:
+            continue
+        faces = sh.ancestorsOfType(e, Part.Face)
+        if len(faces) != 2:
+            continue
+        mf = []
+        for f in faces:
+            corner_ids = []
+            for v in f.Vertexes:
+                d = np.linalg.norm(V - np.array([v.X, v.Y, v.Z]), axis=1)
+                corner_ids.append(int(np.argmin(d)))
+            mf.append(by_corners.get(frozenset(corner_ids)))
+        e_idx = mesh.edge_index(*k)
+        X = int(mesh.edge_faces[e_idx, 0])
+        if X not in mf:
+            continue
+        fx, fy = (faces[0], faces[1]) if mf[0] == X else (faces[1], faces[0])
+        chord = V[k[1]] - V[k[0]]
+        vals = []
+        t0, t1 = e.ParameterRange
+        for t in np.linspace(t0, t1, 5):
+            pnt = e.valueAt(float(t))
+            tan = e.tangentAt(float(t))
+            tv = np.array([tan.x, tan.y, tan.z])
+            tv = tv * np.sign(np.dot(tv, chord)) / np.linalg.norm(tv)
+            nx = fx.normalAt(*fx.Surface.parameter(pnt))
+            ny = fy.normalAt(*fy.Surface.parameter(pnt))
+            nxv, nyv = np.array([nx.x, nx.y, nx.z]), np.array([ny.x, ny.y, ny.z])
+            vals.append(float(np.arctan2(np.dot(np.cross(nxv, nyv), tv), np.dot(nxv, nyv))))
+        out["%d-%d" % k] = vals
+    return out
 
 
 def _same_direction(mesh, a, b):
