@@ -129,9 +129,12 @@ def _message(exc: CyclidicInputError, source: str | None) -> str:
     if where and exc.parameter == "source" and exc.face is None and exc.edge is None and exc.vertex is None:
         where = ""
     if where:
-        mentioned = all(part.split(" ", 1)[-1].strip("'") in msg for part in where.split(", "))
-        if not mentioned:
-            msg = f"{msg} [{where}]"
+        parts = where.split(", ")
+        located = [q for q in parts if not q.startswith("parameter ") and q in msg]
+        missing = [q for q in parts if q not in msg and not (located and q.startswith("parameter "))
+                   and not (q.startswith("parameter ") and q.split(" ", 1)[1].strip("'") in msg)]
+        if missing:
+            msg = f"{msg} [{', '.join(missing)}]"
     return f"{PROG}: error: {prefix}{msg}"
 
 
