@@ -32,6 +32,7 @@ from OCP.BRepAdaptor import BRepAdaptor_Surface
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepGProp import BRepGProp
+from OCP.BRepLib import BRepLib_MakeEdge
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
 from OCP.Geom import Geom_Circle, Geom_ConicalSurface, Geom_CylindricalSurface, Geom_Line, Geom_Plane
 from OCP.Geom2d import Geom2d_Line
@@ -60,48 +61,52 @@ def _tolerance(points) -> float:
     return max(1e-7, 1e-9 * float(np.ptp(points, axis=0).max()))
 
 
+_TOPOLOGY: dict = {}
+
+
+def _topology(faces):
+    """Edges ``[(a, b)]`` (a < b) of a face-loop topology and, per face, ``[(edge, forward)]``."""
+    key = tuple(tuple(f) for f in faces)
+    if key not in _TOPOLOGY:
+        edges, index, loops = [], {}, []
+        for loop in key:
+            parts = []
+            for k in range(len(loop)):
+                a, b = loop[k], loop[(k + 1) % len(loop)]
+                e = (min(a, b), max(a, b))
+                if e not in index:
+                    index[e] = len(edges)
+                    edges.append(e)
+                parts.append((index[e], a < b))
+            loops.append(parts)
+        _TOPOLOGY[key] = (edges, loops)
+    return _TOPOLOGY[key]
+
+
 def _planar(V, faces, planes, tol) -> TopoDS_Solid:
+    edges_ab, loops = _topology(faces)
     B = BRep_Builder()
+    pts = [gp_Pnt(x, y, z) for x, y, z in V.tolist()]
     verts = []
-    for x, y, z in V.tolist():
+    for p in pts:
         vx = TopoDS_Vertex()
-        B.MakeVertex(vx, gp_Pnt(x, y, z), tol)
+        B.MakeVertex(vx, p, tol)
         verts.append(vx)
-    edges = {}
-    Vl = V.tolist()
-    for loop in faces:
-        n = len(loop)
-        for k in range(n):
-            a, b = loop[k], loop[(k + 1) % n]
-            key = (a, b) if a < b else (b, a)
-            if key in edges:
-                continue
-            p, q = Vl[key[0]], Vl[key[1]]
-            d = (q[0] - p[0], q[1] - p[1], q[2] - p[2])
-            length = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) ** 0.5
-            E = TopoDS_Edge()
-            B.MakeEdge(E, Geom_Line(gp_Pnt(*p), gp_Dir(*d)), tol)
-            B.Add(E, verts[key[0]].Oriented(TopAbs_FORWARD))
-            B.Add(E, verts[key[1]].Oriented(TopAbs_REVERSED))
-            B.Range(E, 0.0, length)
-            edges[key] = E
+    edges = [BRepLib_MakeEdge(verts[a], verts[b]).Edge() for a, b in edges_ab]
+    redges = [E.Reversed() for E in edges]
     shell = TopoDS_Shell()
     B.MakeShell(shell)
-    for loop, (nx, ny, nz, dd) in zip(faces, planes.tolist()):
+    add, make_wire, make_face = B.Add, B.MakeWire, B.MakeFace
+    for parts, (nx, ny, nz, dd) in zip(loops, planes.tolist()):
         W = TopoDS_Wire()
-        B.MakeWire(W)
-        n = len(loop)
-        for k in range(n):
-            a, b = loop[k], loop[(k + 1) % n]
-            if a < b:
-                B.Add(W, edges[(a, b)])
-            else:
-                B.Add(W, edges[(b, a)].Reversed())
+        make_wire(W)
+        for e, forward in parts:
+            add(W, edges[e] if forward else redges[e])
         W.Closed(True)
         F = TopoDS_Face()
-        B.MakeFace(F, Geom_Plane(gp_Pnt(nx * dd, ny * dd, nz * dd), gp_Dir(nx, ny, nz)), tol)
-        B.Add(F, W)
-        B.Add(shell, F)
+        make_face(F, Geom_Plane(nx, ny, nz, -dd), tol)
+        add(F, W)
+        add(shell, F)
     shell.Closed(True)
     S = TopoDS_Solid()
     B.MakeSolid(S)
