@@ -138,7 +138,6 @@ def face_normal_angles(shell, edge, samples: int = 9):
     if len(faces) != 2:
         raise ValueError(f"edge has {len(faces)} faces in the shell, expected 2")
     a, b = faces
-    c = edge.Curve
     t0, t1 = edge.ParameterRange
     ang, sgn = [], []
     for t in np.linspace(t0, t1, samples):
@@ -149,7 +148,6 @@ def face_normal_angles(shell, edge, samples: int = 9):
         cr = na.cross(nb)
         ang.append(float(np.arctan2(cr.Length, na.dot(nb))))
         sgn.append(float(np.arctan2(cr.dot(tan) / max(tan.Length, 1e-300), na.dot(nb))))
-    del c
     return np.array(ang), np.array(sgn)
 
 
