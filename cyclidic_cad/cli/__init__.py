@@ -295,8 +295,10 @@ def main(argv=None, stdout=None, stderr=None) -> int:
     out = stdout or sys.stdout
     err = stderr or sys.stderr
     argv = list(sys.argv[1:] if argv is None else argv)
+    import contextlib
     try:
-        args = parser().parse_args(argv)
+        with contextlib.redirect_stdout(out):
+            args = parser().parse_args(argv)
     except _BadInput as exc:
         err.write(f"{exc}\n")
         return 2
