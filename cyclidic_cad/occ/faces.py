@@ -31,6 +31,8 @@ __all__ = [
     "patch_surface",
     "patch_surfaces",
     "arc_curve",
+    "arc_spans",
+    "arc_curves",
     "side_pcurve",
     "surface_nurbs",
     "curve_homogeneous",
@@ -70,13 +72,16 @@ def bspline_surface(points, weights, u_knots=None, u_mults=None, v_knots=None, v
     """A rational ``Geom_BSplineSurface`` from ``points: (nu, nv, 3)`` and ``weights: (nu, nv)``
     (all > 0), distinct knots and multiplicities per direction (default: one Bézier span on
     ``[0, 1]``). The arrays are copied into OCCT as they are."""
-    P = np.asarray(points, dtype=float)
-    W = np.asarray(weights, dtype=float)
-    nu, nv = W.shape
+    pl = np.asarray(points, dtype=float).tolist()
+    wl = np.asarray(weights, dtype=float).tolist()
+    return _surface(pl, wl, u_knots, u_mults, v_knots, v_mults, u_degree, v_degree)
+
+
+def _surface(pl, wl, u_knots=None, u_mults=None, v_knots=None, v_mults=None, u_degree=2, v_degree=2):
+    """:func:`bspline_surface` from nested lists ``pl[i][j] = [x, y, z]``, ``wl[i][j]``."""
+    nu, nv = len(wl), len(wl[0])
     poles = TColgp_Array2OfPnt(1, nu, 1, nv)
     warr = TColStd_Array2OfReal(1, nu, 1, nv)
-    pl = P.tolist()
-    wl = W.tolist()
     for i in range(nu):
         row, wrow = pl[i], wl[i]
         for j in range(nv):
@@ -105,33 +110,64 @@ def patch_surface(patches: PatchSet, i: int) -> Geom_BSplineSurface:
 
 
 def patch_surfaces(patches: PatchSet) -> list:
-    """``Geom_BSplineSurface`` of every patch, in face order."""
-    return [patch_surface(patches, i) for i in range(len(patches))]
+    """``Geom_BSplineSurface`` of every patch, in face order (the same surfaces as
+    :func:`patch_surface`, with the array conversions done once for all patches)."""
+    H = patches.homogeneous
+    w = H[..., 3]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pl = (H[..., :3] / w[..., None]).tolist()
+    wl = w.tolist()
+    single = np.all(patches.spans == 1, axis=1).tolist()
+    return [_surface(pl[i], wl[i]) if single[i] else patch_surface(patches, i) for i in range(len(patches))]
 
 
-def _curve_spans(H, tol: Tolerance) -> int:
-    """Fewest uniform spans (1, 2, 4, ...) in which the arc ``H: (3, 4)`` has positive weights."""
+def arc_spans(H, tol: Tolerance = DEFAULT_TOLERANCE) -> np.ndarray:
+    """Fewest uniform spans (1, 2, 4, ...) in which each arc ``H: (k, 3, 4)`` has positive
+    weights → ``(k,) int`` (1 for arcs under 180 degrees)."""
+    H = np.asarray(H, dtype=float).reshape(-1, 3, 4)
+    out = np.zeros(len(H), dtype=np.int64)
+    todo = np.arange(len(H))
     n = 1
     for _ in range(tol.max_split_depth + 2):
-        w = H[:, 3] if n == 1 else subdivide(np.concatenate([H[:, None, :]] * 3, axis=1), n, 1)[:, 0, 3]
-        if np.all(w > tol.weight * np.abs(w).max()):
-            return n
+        if not todo.size:
+            break
+        h = H[todo]
+        w = h[..., 3] if n == 1 else subdivide(np.repeat(h[:, :, None, :], 3, axis=2), n, 1)[:, :, 0, 3]
+        ok = np.all(w > tol.weight * np.abs(w).max(axis=1, keepdims=True), axis=1)
+        out[todo[ok]] = n
+        todo = todo[~ok]
         n *= 2
-    raise ValueError("arc weights cannot be made positive by knot insertion (arc through infinity)")
+    if todo.size:
+        raise ValueError(f"arc {int(todo[0])}: its weights cannot be made positive by knot insertion "
+                         "(arc through infinity)")
+    return out
 
 
-def arc_curve(H, tol: Tolerance = DEFAULT_TOLERANCE) -> Geom_BSplineCurve:
+def arc_curve(H, tol: Tolerance = DEFAULT_TOLERANCE, spans: int | None = None) -> Geom_BSplineCurve:
     """The exact rational quadratic ``Geom_BSplineCurve`` on ``[0, 1]`` of the homogeneous arc
     ``H: (3, 4)`` (``(w P, w)``); split uniformly (same parametrisation) if a weight is not
-    positive (arcs of 180 degrees or more)."""
+    positive (arcs of 180 degrees or more).  ``spans``: the split, if already known
+    (:func:`arc_spans`)."""
     H = np.asarray(H, dtype=float)
-    n = _curve_spans(H, tol)
+    n = int(arc_spans(H[None], tol)[0]) if spans is None else int(spans)
     if n > 1:
-        H = subdivide(np.concatenate([H[:, None, :]] * 3, axis=1), n, 1)[:, 0]
-    k = len(H)
+        H = subdivide(np.repeat(H[:, None, :], 3, axis=1), n, 1)[:, 0]
+    return _arc(H.tolist(), n)
+
+
+def arc_curves(H, tol: Tolerance = DEFAULT_TOLERANCE) -> list:
+    """:func:`arc_curve` of every arc ``H: (k, 3, 4)`` (array work done once)."""
+    H = np.asarray(H, dtype=float)
+    n = arc_spans(H, tol)
+    rows = H.tolist()
+    return [_arc(rows[i], 1) if n[i] == 1 else arc_curve(H[i], tol, n[i]) for i in range(len(H))]
+
+
+def _arc(rows, n: int) -> Geom_BSplineCurve:
+    k = len(rows)
     poles = TColgp_Array1OfPnt(1, k)
     warr = TColStd_Array1OfReal(1, k)
-    for a, row in enumerate(H.tolist(), 1):
+    for a, row in enumerate(rows, 1):
         w = row[3]
         poles.SetValue(a, gp_Pnt(row[0] / w, row[1] / w, row[2] / w))
         warr.SetValue(a, w)
@@ -143,6 +179,9 @@ def arc_curve(H, tol: Tolerance = DEFAULT_TOLERANCE) -> Geom_BSplineCurve:
     return Geom_BSplineCurve(poles, warr, knots, mults, 2, False)
 
 
+_LINES = {}
+
+
 def side_pcurve(side: int, reverse: bool = False, rho: float = 1.0, exact_line: float = 0.0):
     """The pcurve ``[0, 1] -> (u, v)`` of side ``side`` of a face (corner ``side`` to ``side+1``).
 
@@ -151,11 +190,17 @@ def side_pcurve(side: int, reverse: bool = False, rho: float = 1.0, exact_line: 
     segment at edge parameter ``t`` (a rational linear B-spline with weights ``(1, rho)``).  When
     ``|rho - 1| <= exact_line`` a ``Geom2d_Line`` (unit speed, the segment has length 1) is used.
     """
+    if abs(rho - 1.0) <= exact_line:
+        key = (side, bool(reverse))
+        if key not in _LINES:  # gp values are copied into each new line
+            a, b = _CORNERS_UV[side], _CORNERS_UV[(side + 1) % 4]
+            if reverse:
+                a, b = b, a
+            _LINES[key] = (gp_Pnt2d(a[0], a[1]), gp_Dir2d(b[0] - a[0], b[1] - a[1]))
+        return Geom2d_Line(*_LINES[key])
     a, b = _CORNERS_UV[side], _CORNERS_UV[(side + 1) % 4]
     if reverse:
         a, b = b, a
-    if abs(rho - 1.0) <= exact_line:
-        return Geom2d_Line(gp_Pnt2d(a[0], a[1]), gp_Dir2d(b[0] - a[0], b[1] - a[1]))
     poles = TColgp_Array1OfPnt2d(1, 2)
     poles.SetValue(1, gp_Pnt2d(a[0], a[1]))
     poles.SetValue(2, gp_Pnt2d(b[0], b[1]))

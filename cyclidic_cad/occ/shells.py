@@ -30,7 +30,7 @@ from OCP.TopoDS import (TopoDS_Compound, TopoDS_Edge, TopoDS_Face, TopoDS_Shell,
 
 from ..net import CyclidicNet
 from ..patches import PatchSet
-from .faces import arc_curve, patch_surface, side_pcurve
+from .faces import arc_curves, patch_surfaces, side_pcurve
 
 __all__ = ["build_shell", "NetShape", "CreaseEdge", "model_tolerance"]
 
@@ -214,19 +214,24 @@ def build_shell(net: CyclidicNet, tolerance: float | None = None, solid: bool | 
 
     # faces (surfaces only; wires come last)
     faces = []
-    for i in range(len(ps)):
+    for surface in patch_surfaces(ps):
         F = TopoDS_Face()
-        B.MakeFace(F, patch_surface(ps, i), tol)
+        B.MakeFace(F, surface, tol)
         faces.append(F)
 
-    # vertices
+    # vertices (and their two orientations on edges)
+    fwd, rev = TopAbs_FORWARD, TopAbs_REVERSED
     V = mesh.vertices.tolist()
     vertices: list = [None] * mesh.n_vertices
+    v_fwd: list = [None] * mesh.n_vertices
+    v_rev: list = [None] * mesh.n_vertices
     for v in np.unique(mesh.faces).tolist():
         vx = TopoDS_Vertex()
         x, y, z = V[v]
         B.MakeVertex(vx, gp_Pnt(x, y, z), tol)
         vertices[v] = vx
+        v_fwd[v] = vx.Oriented(fwd)
+        v_rev[v] = vx.Oriented(rev)
 
     # edges: one per mesh edge, oriented as in its primary face
     ef, es = mesh.edge_faces, mesh.edge_sides
@@ -239,19 +244,19 @@ def build_shell(net: CyclidicNet, tolerance: float | None = None, solid: bool | 
     inner = other >= 0
     if inner.any():
         rho[inner] = ps.shared_edge_ratio(primary[inner], pside[inner], other[inner], oside[inner])
-    EH = ps.edge_homogeneous()
+    # each arc as its primary face runs it
+    curves = arc_curves(ps.edge_homogeneous()[primary, pside], net.tol)
     start = mesh.faces[primary, pside]
     end = mesh.faces[primary, (pside + 1) % 4]
     crease = net.crease_of_edge >= 0
     edges = []
-    fwd, rev = TopAbs_FORWARD, TopAbs_REVERSED
     for e, (X, sx, Y, sy, r, a, b, c) in enumerate(zip(primary.tolist(), pside.tolist(), other.tolist(),
                                                         oside.tolist(), rho.tolist(), start.tolist(), end.tolist(),
                                                         crease.tolist())):
         E = TopoDS_Edge()
-        B.MakeEdge(E, arc_curve(EH[X, sx]), tol)
-        B.Add(E, vertices[a].Oriented(fwd))
-        B.Add(E, vertices[b].Oriented(rev))
+        B.MakeEdge(E, curves[e], tol)
+        B.Add(E, v_fwd[a])
+        B.Add(E, v_rev[b])
         B.UpdateEdge(E, side_pcurve(sx, exact_line=np.inf), faces[X], tol)
         if Y >= 0:
             # Y's fraction of the (reversed) side at edge parameter t is t / (t + rho (1 - t))
@@ -262,12 +267,12 @@ def build_shell(net: CyclidicNet, tolerance: float | None = None, solid: bool | 
 
     # wires
     fe = mesh.face_edges.tolist()
+    prim, psd = primary.tolist(), pside.tolist()
     for f in range(len(faces)):
         W = TopoDS_Wire()
         B.MakeWire(W)
         for k, e in enumerate(fe[f]):
-            own = primary[e] == f and pside[e] == k
-            B.Add(W, edges[e].Oriented(fwd if own else rev))
+            B.Add(W, edges[e] if prim[e] == f and psd[e] == k else edges[e].Reversed())
         W.Closed(True)
         B.Add(faces[f], W)
         B.NaturalRestriction(faces[f], True)

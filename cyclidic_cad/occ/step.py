@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import io
 import os
-import re
 from dataclasses import dataclass, field
 
 from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
@@ -91,14 +90,9 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
 
 # 16 decimals: >= 16 significant digits for every value (OCCT's default prints 12)
 _REAL_DECIMALS = 16
-_REAL = re.compile(rb"(?<![\w.'])(-?\d+\.)(\d{%d})(E[+-]\d+)?(?![\w.])" % _REAL_DECIMALS)
-
-
-def _trim_real(m) -> bytes:
-    head, digits, exp = m.group(1), m.group(2).rstrip(b"0"), m.group(3) or b""
-    if not digits and head.lstrip(b"-") == b"0.":
-        return b"0."
-    return head + digits + exp
+# OCCT writes every real with exactly 16 decimals here; integral values are shortened to "x."
+# (and a zero mantissa "0.E+00" to "0."), which keeps files about as small as OCCT's own
+_ZERO_DECIMALS = b"." + b"0" * _REAL_DECIMALS
 
 
 def _write_model(writer, path):
@@ -116,7 +110,7 @@ def _write_model(writer, path):
     if not sw.Print(buf):
         raise OSError(f"OCCT could not write {path}")
     with open(path, "wb") as fh:
-        fh.write(_REAL.sub(_trim_real, buf.getvalue()))
+        fh.write(buf.getvalue().replace(_ZERO_DECIMALS, b".").replace(b"0.E+00", b"0."))
 
 
 @dataclass
