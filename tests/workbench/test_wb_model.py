@@ -30,7 +30,7 @@ def test_panels_are_planar_solids_on_the_surface(model):
     p = model["panels"]
     assert p["solid_count"] == n == model["objects"]["Panels"]["solids"]
     assert p["all_planar"] and p["faces_per_solid"] == [6] and p["min_volume"] > 0
-    assert p["flat_planar"] and p["flat_faces"] == n
+    assert p["flat_planar"] and p["flat_solids"] == n
     assert p["corner_distance"] < 1e-6
     assert p["max_torsion"] < 1e-9
 
@@ -52,6 +52,13 @@ def test_members_follow_the_net_arcs(model):
     assert m["min_volume"] > 0
 
 
+def test_member_faces_are_the_exact_surfaces_described(model):
+    """FreeCAD's revolved faces are the planes / cones / cylinders the fabrication layer lists."""
+    c = model["members_surface_counts"]
+    names = {"plane": "Plane", "cone": "Cone", "cylinder": "Cylinder"}
+    assert {names[k]: v for k, v in c["want"].items()} == c["got"]
+
+
 def test_crease_measured_in_the_model(model):
     assert model["crease_measured"] == pytest.approx([25.0] * len(model["crease_measured"]), abs=1e-7)
     assert len(model["crease_measured"]) == model["grid"][1]  # a v-line: one edge per column
@@ -70,11 +77,12 @@ def test_reopened_document_restores_and_recomputes(model, reopened):
     assert reopened["crease_measured"] == pytest.approx(model["crease_measured"], abs=1e-9)
 
 
-def test_reopened_document_is_still_parametric(reopened):
+def test_reopened_document_is_still_parametric(model, reopened):
     ch = reopened["changed"]
+    cu, cv = model["counts"]
     assert ch["net_faces"] == 5 * 3
     assert ch["crease_measured"] == pytest.approx([10.0] * 3, abs=1e-7)
-    assert "Invalid" not in ch["panels_state"] and ch["panels_solids"] == 5 * 3 * 2 * 3
+    assert "Invalid" not in ch["panels_state"] and ch["panels_solids"] == 5 * 3 * cu * cv
 
 
 def test_step_export_leaves_the_document_alone(model):
@@ -85,7 +93,7 @@ def test_step_has_the_groups(model):
     assert model["export_counts"] == {"surface": 1, "creases": 1, "panels": 2, "beams": 1, "members": 1}
     g = model["step_groups"]
     assert set(g) == {"surface", "creases", "panels", "beams", "members"}
-    assert g["panels"]["solids"] == model["panels"]["solid_count"]
+    assert g["panels"]["solids"] == 2 * model["panels"]["solid_count"]  # Panels and FlatPanels
     assert g["beams"]["solids"] == model["beams"]["solid_count"]
     assert g["members"]["solids"] == model["members"]["solid_count"]
     assert g["creases"]["edges"] == len(model["crease_measured"])
@@ -103,4 +111,4 @@ def test_step_surface_reads_back_exact(model):
 def test_step_file_reads_as_a_valid_shape(model):
     r = model["step_read"]
     assert r["valid"]
-    assert r["solids"] == sum(model[k]["solid_count"] for k in ("panels", "beams", "members"))
+    assert r["solids"] == sum(model[k]["solid_count"] for k in ("panels", "panels", "beams", "members"))

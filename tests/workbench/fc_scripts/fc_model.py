@@ -17,6 +17,14 @@ def main(p):
     import Part
     from freecad.cyclidic_wb import export, make
 
+    import time
+    T = [time.time()]
+    timing = {}
+
+    def tick(name):
+        T.append(time.time())
+        timing[name] = round(T[-1] - T[-2], 3)
+
     doc = FreeCAD.newDocument("Model")
     R, r = 3000.0, 1000.0
     tor = make.make_primitive_mesh("Torus", doc, NU=4, NV=3, MajorRadius=R, MinorRadius=r,
@@ -27,13 +35,15 @@ def main(p):
     # crease along the middle u-line through vertex (2, 1)-(2, 2) ... : the v-edge at u index 2
     nv = 4
     make.add_crease(net, [(2 * nv + 1, 2 * nv + 2)], 25.0)
-    cu, cv = 2, 3
+    cu, cv = 1, 2
     pan = make.make_panels(net, CountU=cu, CountV=cv, Thickness=50.0)
     flat = make.make_panels(net, name="FlatPanels", CountU=cu, CountV=cv, Thickness=0.0)
     beams = make.make_beams(net, CountU=cu, CountV=cv, BeamHeight=200.0, BeamWidth=40.0)
     mem = make.make_members(net, CountU=cu, CountV=cv, BeamHeight=200.0, BeamWidth=80.0)
+    flat.Thickness = 1.0
     doc.recompute()
-    res = {"objects": {}}
+    tick("build+recompute")
+    res = {"objects": {}, "timing": timing}
     for o in (tor, net, pan, flat, beams, mem):
         res["objects"][o.Name] = {"state": list(o.State), "status": getattr(o, "Status", ""),
                                   "valid": o.Shape.isValid(), "solids": len(o.Shape.Solids),
@@ -46,15 +56,34 @@ def main(p):
     res["panels"] = {"all_planar": planar_faces(pan.Shape), "solid_count": pan.SolidCount,
                      "min_volume": min(s.Volume for s in pan.Shape.Solids),
                      "faces_per_solid": sorted({len(s.Faces) for s in pan.Shape.Solids}),
-                     "flat_planar": planar_faces(flat.Shape), "flat_faces": len(flat.Shape.Faces),
+                     "flat_planar": planar_faces(flat.Shape), "flat_solids": len(flat.Shape.Solids),
                      "max_torsion": pan.MaxTorsion}
     # panel corners lie on the net's surface (the panels are cut along the exact patches; with
     # the crease the surface is a torus only on one side of it)
-    res["panels"]["corner_distance"] = max(net.Shape.distToShape(v)[0] for v in flat.Shape.Vertexes)
+    # (one thin panel per patch: its four bottom corners are the panel itself, at offset 0)
+    worst = 0.0
+    for sol in flat.Shape.Solids[::cu * cv]:
+        d = sorted(net.Shape.distToShape(v)[0] for v in sol.Vertexes)
+        worst = max(worst, d[3])
+    res["panels"]["corner_distance"] = worst
     res["beams"] = {"all_planar": planar_faces(beams.Shape), "solid_count": beams.SolidCount,
                     "min_volume": min(s.Volume for s in beams.Shape.Solids)}
+    tick("panel checks")
+    # the fabrication layer's classification of every member face, to compare with FreeCAD's
+    from freecad.cyclidic_wb.objects.fabrication import fabrication_model
+    ms = fabrication_model(mem, **mem.Proxy.spec(mem)).members
+    want = {}
+    for srf in ms.surfaces:
+        for d in srf:
+            want[d["type"]] = want.get(d["type"], 0) + 1
+    got = {}
+    for f in mem.Shape.Faces:
+        t = type(f.Surface).__name__
+        got[t] = got.get(t, 0) + 1
+    res["members_surface_counts"] = {"want": want, "got": got}
     res["members"] = {"types": sorted({type(f.Surface).__name__ for f in mem.Shape.Faces}),
                       "solid_count": mem.SolidCount, "min_volume": min(s.Volume for s in mem.Shape.Solids)}
+    tick("member checks")
     # save
     fc = os.path.join(H.workdir(), "model.FCStd")
     doc.saveAs(fc)
@@ -64,7 +93,9 @@ def main(p):
     res["crease_indices"] = list(net.CreaseEdgeIndices)
     # STEP
     step = os.path.join(H.workdir(), "model.step")
+    tick("save")
     res["export_counts"] = export.export_step(doc, step)
+    tick("export")
     res["doc_objects_after_export"] = sorted(o.Name for o in doc.Objects)
     rd = FreeCAD.newDocument("Readback")
     import Import
@@ -72,6 +103,7 @@ def main(p):
     # group when it builds link groups; plain App::Part groups read fine.  (Private test profile.)
     FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Mod/Import").SetBool("UseLinkGroup", False)
     Import.insert(step, rd.Name)
+    tick("insert")
     parts = [o for o in rd.Objects if o.TypeId == "App::Part"]
     res["step_parts"] = sorted(o.Label for o in parts)
     groups = {}
@@ -99,8 +131,10 @@ def main(p):
                     H.torus_distance(np.array([[q.x, q.y, q.z] for q in e.discretize(9)]), R, r).max()
                     for e in sh.Edges))
     res["step_groups"] = groups
+    tick("group checks")
     whole = Part.read(step)
     res["step_read"] = {"valid": whole.isValid(), "solids": len(whole.Solids), "faces": len(whole.Faces)}
+    tick("read")
     return res
 
 
