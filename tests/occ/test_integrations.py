@@ -33,8 +33,11 @@ def test_workplane_plugin_and_crease_selector_fillet():
     assert isinstance(wp.val(), cq.Solid) and len(wp.faces().vals()) == len(net.patches)
     creases = wp.edges(cqc.CreaseSelector())
     assert len(creases.vals()) == len(net.crease_edges)  # the C0 edges, found on the shape alone
-    one_ring = wp.edges(cqc.CreaseSelector(build_shell(net), polyline=0))
-    assert len(one_ring.vals()) == 0  # another build: other TopoDS edges
+    res = build_shell(net)
+    ring = cq.Workplane().add(cqc.shape(res)).edges(cqc.CreaseSelector(res, polyline=1))
+    assert len(ring.vals()) == net.mesh.grid.rows and all(
+        any(e.wrapped.IsSame(c.edge) for c in res.crease_edges if c.polyline == 1) for e in ring.vals())
+    assert len(wp.edges(cqc.CreaseSelector(res, polyline=0)).vals()) == 0  # another build: other edges
     filleted = wp.edges(cqc.CreaseSelector()).fillet(0.05)
     s = filleted.val()
     assert s.isValid() and len(s.Faces()) > len(net.patches)

@@ -12,6 +12,7 @@ from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS
 from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_IndexedMapOfShape
 
+from cyclidic_cad import CyclidicNet, primitives
 from cyclidic_cad.occ import build_shell
 from cyclidic_cad.occ.faces import surface_nurbs
 
@@ -25,6 +26,8 @@ NETS = {
     "closed_torus": nets.closed_torus,
     "split": nets.split_net,
     "lens": lambda: nets.lens()[0],
+    "cylinder": lambda: CyclidicNet.natural(primitives.cylinder(radius=1.5, height=2.0, nu=8, nv=3)),
+    "band": lambda: CyclidicNet.natural(primitives.torus(R=3, r=1, nu=12, nv=4, v_range=(0.3, 2.0))),
 }
 
 
@@ -167,3 +170,28 @@ def test_split_patches_stay_exact_multispan_faces():
 def test_solid_needs_a_closed_mesh():
     with pytest.raises(ValueError, match="closed"):
         build_shell(nets.creased_random(), solid=True)
+
+
+@pytest.mark.parametrize("kind", ["torus", "cylinder", "sphere", "cone"])
+def test_occt_surfaces_lie_on_the_primitive(kind):
+    R0, r0 = 3.0, 1.0
+    if kind == "torus":
+        mesh = primitives.torus(R=R0, r=r0, nu=10, nv=8)
+        dist = lambda p: np.abs(np.hypot(np.hypot(p[:, 0], p[:, 1]) - R0, p[:, 2]) - r0)  # noqa: E731
+    elif kind == "cylinder":
+        mesh = primitives.cylinder(radius=1.5, height=2.0, nu=8, nv=3)
+        dist = lambda p: np.abs(np.hypot(p[:, 0], p[:, 1]) - 1.5)  # noqa: E731
+    elif kind == "sphere":
+        mesh = primitives.sphere(radius=2.0, nu=8, nv=4)
+        dist = lambda p: np.abs(np.linalg.norm(p, axis=1) - 2.0)  # noqa: E731
+    else:
+        mesh = primitives.cone(r0=1.0, r1=0.5, height=1.0, nu=8, nv=3)
+        dist = lambda p: np.abs(np.hypot(p[:, 0], p[:, 1]) - (1.0 - 0.5 * p[:, 2]))  # noqa: E731
+    res = build_shell(CyclidicNet.natural(mesh))
+    assert res.is_valid()
+    t = np.linspace(0, 1, 7)
+    pts = []
+    for F in res.faces:
+        s = BRep_Tool.Surface_s(F)
+        pts += [[s.Value(a, b).X(), s.Value(a, b).Y(), s.Value(a, b).Z()] for a in t for b in t]
+    assert dist(np.asarray(pts)).max() < 1e-13 * mesh.scale
