@@ -391,7 +391,7 @@ def peanut(equator=3.0, thickness=1.0, latitude_deg=86.0, power=9.0, faces_aroun
         return np.abs(g) / grad * (power / r2[..., 0])
     claims = {"waist_radius": power / equator, "inversion_power": power,
               "lobe_radius": _hippopede_lobe(equator, thickness, power, tmax)}
-    return DesignResult(NetSpec(net.mesh, net.frame, [], "m"), claims, dist, panels=(2, 2))
+    return DesignResult(NetSpec(net.mesh, net.frame, [], "m"), claims, dist, panels=(1, 1))
 
 
 def _hippopede_lobe(b, a, k, tmax):

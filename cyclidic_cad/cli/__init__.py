@@ -85,6 +85,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--panel-thickness", type=float, default=0.02, metavar="M", help="panel thickness in metres (default: 0.02)")
     b.add_argument("--beam-height", type=float, default=0.10, metavar="M", help="beam and member height in metres (default: 0.1)")
     b.add_argument("--beam-width", type=float, default=0.04, metavar="M", help="beam and member width in metres (default: 0.04)")
+    b.add_argument("--png-size", default="960x640", metavar="WxH", help="size of the picture (default: 960x640)")
     b.add_argument("--no-step-check", dest="check_step", action="store_false",
                    help="do not re-import the STEP file to check it")
     b.add_argument("--quiet", "-q", action="store_true", help="print nothing on success")
@@ -162,7 +163,14 @@ def cmd_build(args, out):
         v = getattr(args, name)
         if not (math.isfinite(v) and v > 0):
             raise CyclidicInputError(f"--{name.replace('_', '-')} must be positive, got {v}", parameter=name)
-    opts = BuildOptions(out=args.out, name=args.name, unit=args.unit, panels=parse_panels(args.panels),
+    try:
+        w, h = (int(x) for x in args.png_size.lower().split("x"))
+        if not (16 <= w <= 8000 and 16 <= h <= 8000):
+            raise ValueError
+    except ValueError:
+        raise CyclidicInputError(f"--png-size must be WxH (16..8000 pixels), got {args.png_size!r}",
+                                 parameter="png-size") from None
+    opts = BuildOptions(out=args.out, png_size=(w, h), name=args.name, unit=args.unit, panels=parse_panels(args.panels),
                         beams=args.beams, members=args.members, nodes=args.nodes, fair=args.fair,
                         formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
                         beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step)

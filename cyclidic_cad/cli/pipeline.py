@@ -378,7 +378,10 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         with open(path("report.json"), "w", encoding="utf-8") as fh:
             json.dump(_jsonable(report), fh, indent=1, allow_nan=False)
             fh.write("\n")
+        umask = os.umask(0)
+        os.umask(umask)
         for e in written + ["report.json"]:
+            os.chmod(path(e), 0o666 & ~umask)  # temporary files are private; the results are not
             os.replace(path(e), os.path.join(out_dir, f"{name}.{e}"))
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
