@@ -9,6 +9,8 @@ A reader (or a crash) never sees a half-written file.
 ...     _ = open(tmp, "w").write("hello")
 >>> open(os.path.join(d, "a.txt")).read(), sorted(os.listdir(d))
 ('hello', ['a.txt'])
+>>> oct(os.stat(os.path.join(d, "a.txt")).st_mode & 0o077) != oct(0)   # readable by others as usual
+True
 """
 from __future__ import annotations
 
@@ -30,8 +32,11 @@ def atomic_path(path, suffix: str | None = None):
     fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=ext + ".part" if not ext else ext,
                                dir=directory)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
     try:
         yield tmp
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give the usual permissions
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
