@@ -77,6 +77,13 @@ def test_workbench_activates_and_every_command_runs(smoke):
         assert any(o.startswith(prefix) for o in smoke["objects"]), prefix
 
 
+def test_saved_gui_document_reopens_with_its_view_providers(smoke):
+    vp = smoke["reopened_vp"]
+    assert set(vp) == set(smoke["objects"])
+    assert all(v.startswith("freecad.cyclidic_wb.gui.viewproviders.ViewProvider") for v in vp.values())
+    assert smoke["reopened_invalid"] == []
+
+
 def test_crease_command_creases_the_picked_edge(smoke):
     assert smoke["crease_measured"] and all(abs(a - 12.0) < 1e-7 for a in smoke["crease_measured"])
 

@@ -51,7 +51,7 @@ def run():
         cmd("Cyclidic_MeshFromFile")
         # a partial torus for the net, the creases and fabrication
         tor = doc.getObject("TorusMesh")
-        tor.NU, tor.NV, tor.UEnd, tor.VStart, tor.VEnd = 6, 4, 90.0, -60.0, 60.0
+        tor.NU, tor.NV, tor.UEnd, tor.VStart, tor.VEnd = 4, 3, 90.0, -60.0, 60.0
         doc.recompute()
         sel.clearSelection(); sel.addSelection(tor)
         cmd("Cyclidic_Mobius")
@@ -63,7 +63,8 @@ def run():
         mesh = net.Proxy.quad_mesh(net)
         pairs = edge_vertex_pairs(net.Shape, mesh.vertices, 1e-6 * mesh.scale)
         interior = {tuple(mesh.edges[e]) for e in mesh.interior_edges}
-        k = next(i for i, p in enumerate(pairs) if p in interior and p[0] // 5 == p[1] // 5)
+        nv = tor.NV + 1  # vertices per grid row: a v-edge joins two vertices of one row
+        k = next(i for i, p in enumerate(pairs) if p in interior and p[0] // nv == p[1] // nv)
         sel.clearSelection(); sel.addSelection(net, "Edge%d" % (k + 1))
         cmd("Cyclidic_Crease")
         doc.recompute()
@@ -89,6 +90,18 @@ def run():
         view.saveImage(shot, 800, 600, "White")
         report["screenshot"] = shot
         report["objects"] = [o.Name for o in doc.Objects]
+        # save, close and reopen in the GUI: view providers come back from their module paths
+        fc = os.path.join(WORK, "gui_model.FCStd")
+        doc.saveAs(fc)
+        FreeCAD.closeDocument(doc.Name)
+        doc = FreeCAD.openDocument(fc)
+        FreeCADGui.updateGui()
+        report["reopened_vp"] = {o.Name: type(o.ViewObject.Proxy).__module__ + "." + type(o.ViewObject.Proxy).__name__
+                                 for o in doc.Objects if getattr(o.ViewObject, "Proxy", None) is not None}
+        for o in doc.Objects:
+            o.touch()
+        doc.recompute()
+        report["reopened_invalid"] = [o.Name for o in doc.Objects if "Invalid" in o.State]
     except Exception:  # noqa: BLE001 - reported to the test
         report["errors"].append(traceback.format_exc())
     finish()
