@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import build123d as bd
 
+from ..mesh import QuadMesh
 from ..net import CyclidicNet
 from ..occ.export import Model, as_model
 from ..occ.shells import NetShape, build_shell
@@ -19,13 +20,17 @@ from ..occ.shells import NetShape, build_shell
 __all__ = ["to_netshape", "shape", "shell", "solid", "crease_edges", "compound"]
 
 
-def to_netshape(obj, **kwargs) -> NetShape:
-    """A :class:`NetShape` from a ``NetShape`` or a :class:`CyclidicNet`."""
+def to_netshape(obj, creases=(), **kwargs) -> NetShape:
+    """A :class:`NetShape` from a ``NetShape`` (returned as is), a :class:`CyclidicNet` (built
+    with ``build_shell(net, **kwargs)``) or a circular :class:`QuadMesh` (its natural net,
+    :meth:`CyclidicNet.natural`, with ``creases``)."""
     if isinstance(obj, NetShape):
         return obj
+    if isinstance(obj, QuadMesh):
+        obj = CyclidicNet.natural(obj, creases)
     if isinstance(obj, CyclidicNet):
         return build_shell(obj, **kwargs)
-    raise TypeError(f"expected a CyclidicNet or NetShape, got {type(obj).__name__}")
+    raise TypeError(f"expected a CyclidicNet, QuadMesh or NetShape, got {type(obj).__name__}")
 
 
 def shell(obj, label: str = "surface", **kwargs) -> bd.Shell:
@@ -55,7 +60,7 @@ def crease_edges(obj, **kwargs) -> list:
 def compound(obj, name: str | None = None) -> bd.Compound:
     """A labelled, coloured ``build123d.Compound`` tree: ``model.name`` -> one compound per group
     -> one shape per part; ``build123d.export_step`` writes it with names and colours."""
-    model: Model = as_model(to_netshape(obj) if isinstance(obj, CyclidicNet) else obj, name)
+    model: Model = as_model(to_netshape(obj) if isinstance(obj, (CyclidicNet, QuadMesh)) else obj, name)
     groups = []
     for g in model.groups:
         color = None if g.color is None else bd.Color(*g.color)

@@ -18,6 +18,7 @@ import cadquery as cq
 from OCP.BRep import BRep_Tool
 from OCP.GeomAbs import GeomAbs_C0
 
+from ..mesh import QuadMesh
 from ..net import CyclidicNet
 from ..occ.export import Model, as_model
 from ..occ.shells import NetShape, build_shell
@@ -26,14 +27,17 @@ __all__ = ["to_netshape", "shape", "shell", "solid", "crease_edges", "assembly",
            "cyclidic_net"]
 
 
-def to_netshape(obj, **kwargs) -> NetShape:
-    """A :class:`NetShape` from a ``NetShape`` (returned as is) or a :class:`CyclidicNet`
-    (built with ``build_shell(net, **kwargs)``)."""
+def to_netshape(obj, creases=(), **kwargs) -> NetShape:
+    """A :class:`NetShape` from a ``NetShape`` (returned as is), a :class:`CyclidicNet` (built
+    with ``build_shell(net, **kwargs)``) or a circular :class:`QuadMesh` (its natural net,
+    :meth:`CyclidicNet.natural`, with ``creases``)."""
     if isinstance(obj, NetShape):
         return obj
+    if isinstance(obj, QuadMesh):
+        obj = CyclidicNet.natural(obj, creases)
     if isinstance(obj, CyclidicNet):
         return build_shell(obj, **kwargs)
-    raise TypeError(f"expected a CyclidicNet or NetShape, got {type(obj).__name__}")
+    raise TypeError(f"expected a CyclidicNet, QuadMesh or NetShape, got {type(obj).__name__}")
 
 
 def shape(obj, **kwargs):
@@ -65,7 +69,7 @@ def assembly(obj, name: str | None = None) -> cq.Assembly:
     whatever the fabrication layer adds), parts named and coloured as in the
     :class:`~cyclidic_cad.occ.export.Model` (a repeated name gets a ``" #2"`` suffix: cadquery
     wants names unique over the tree).  ``obj``: a net, a NetShape, a Model or groups."""
-    model: Model = as_model(to_netshape(obj) if isinstance(obj, CyclidicNet) else obj, name)
+    model: Model = as_model(to_netshape(obj) if isinstance(obj, (CyclidicNet, QuadMesh)) else obj, name)
     used: set = set()
 
     def unique(n: str) -> str:  # cadquery wants names unique over the whole tree
@@ -109,8 +113,10 @@ class CreaseSelector(cq.Selector):
 def cyclidic_net(self: cq.Workplane, net, **kwargs) -> cq.Workplane:
     """Workplane plugin: push the net's solid (closed nets) or shell onto the stack.
 
-    ``net``: a :class:`CyclidicNet` or a :class:`NetShape`; ``kwargs`` go to
-    :func:`cyclidic_cad.occ.build_shell`.  The geometry is placed in global coordinates (the
+    ``net``: a :class:`CyclidicNet`, a :class:`NetShape` or a circular ``QuadMesh`` (its natural
+    net; ``creases=[...]`` may be given); other ``kwargs`` go to
+    :func:`cyclidic_cad.occ.build_shell`.  With ``Workplane.invoke``:
+    ``wp.invoke(lambda w: cyclidic_net(w, net))``.  The geometry is placed in global coordinates (the
     workplane's plane is not applied: the net's vertices are already in model space).
     """
     return self.newObject([shape(net, **kwargs)])

@@ -23,6 +23,10 @@ def test_cadquery_objects():
     assert all(isinstance(e, cq.Edge) and pid == 0 and abs(a - 0.3) < 1e-9 for e, pid, a in creases)
     with pytest.raises(ValueError, match="not closed"):
         cqc.solid(res)
+    from_mesh = cq.Workplane().cyclidicNet(nets.partial_torus(), creases=[nets.column_crease(nets.partial_torus(), 2, 0.2)])
+    assert isinstance(from_mesh.val(), cq.Shell) and len(from_mesh.edges(cqc.CreaseSelector()).vals()) == 6
+    invoked = cq.Workplane().invoke(lambda w: cqc.cyclidic_net(w, res))
+    assert invoked.val().wrapped.IsSame(res.shape)
     solid = cqc.solid(nets.closed_torus())
     assert isinstance(solid, cq.Solid) and abs(solid.Volume() - 2 * np.pi ** 2 * nets.R * nets.r ** 2) < 1e-9
 
