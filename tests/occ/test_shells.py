@@ -195,3 +195,18 @@ def test_occt_surfaces_lie_on_the_primitive(kind):
         s = BRep_Tool.Surface_s(F)
         pts += [[s.Value(a, b).X(), s.Value(a, b).Y(), s.Value(a, b).Z()] for a in t for b in t]
     assert dist(np.asarray(pts)).max() < 1e-13 * mesh.scale
+
+
+@pytest.mark.parametrize("make", [nets.two_creases_random, nets.inverted_random, lambda: nets.lens()[0]])
+def test_recorded_continuity_agrees_with_occts_own_analysis(make):
+    """BRepLib::EncodeRegularity (OCCT's sampling of the normals) on a shell built without
+    recorded continuity finds exactly the crease edges C0 and the others at least G1."""
+    from OCP.BRepLib import BRepLib
+    net = make()
+    res = build_shell(net, continuity=False)
+    assert not any(BRep_Tool.HasContinuity_s(E) for E in res.edges_by_mesh_edge)
+    BRepLib.EncodeRegularity_s(res.shape, 1e-9)
+    ef = net.mesh.edge_faces
+    for e in net.mesh.interior_edges:
+        c = BRep_Tool.Continuity_s(res.edges_by_mesh_edge[e], res.faces[ef[e, 0]], res.faces[ef[e, 1]])
+        assert (c == GeomAbs_C0) == (net.crease_of_edge[e] >= 0)
