@@ -112,3 +112,43 @@ def test_step_file_reads_as_a_valid_shape(model):
     r = model["step_read"]
     assert r["valid"]
     assert r["solids"] == sum(model[k]["solid_count"] for k in ("panels", "panels", "beams", "members"))
+
+
+def test_step_read_by_an_independent_reader(model):
+    """OpenCascade's XCAF reader (OCP, in this test's Python, never in FreeCAD's) sees the same
+    product tree and exact rational biquadratic faces."""
+    pytest.importorskip("OCP")
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    from cyclidic_cad.occ.step import read_step
+
+    back = read_step(model["step_path"], unit="mm")
+    assert set(back.groups) == {"surface", "creases", "panels", "beams", "members"}
+
+    def count(shape, kind):
+        ex, n = TopExp_Explorer(shape, kind), 0
+        while ex.More():
+            n += 1
+            ex.Next()
+        return n
+
+    surface = [s for _, s in back.groups["surface"]]
+    faces = []
+    for s in surface:
+        ex = TopExp_Explorer(s, TopAbs_FACE)
+        while ex.More():
+            faces.append(TopoDS.Face_s(ex.Current()))
+            ex.Next()
+    assert len(faces) == model["net_faces"]
+    for f in faces:
+        bs = BRep_Tool.Surface_s(f)  # OCP hands back the concrete surface type
+        assert isinstance(bs, Geom_BSplineSurface), type(bs)
+        assert bs.UDegree() == 2 and bs.VDegree() == 2 and (bs.IsURational() or bs.IsVRational())
+    for group, key in (("panels", "panels"), ("beams", "beams"), ("members", "members")):
+        n = sum(count(s, TopAbs_SOLID) for _, s in back.groups[group])
+        want = model[key]["solid_count"] * (2 if group == "panels" else 1)
+        assert n == want, group

@@ -94,6 +94,7 @@ def main(p):
     # STEP
     step = os.path.join(H.workdir(), "model.step")
     tick("save")
+    res["step_path"] = step
     res["export_counts"] = export.export_step(doc, step)
     tick("export")
     res["doc_objects_after_export"] = sorted(o.Name for o in doc.Objects)
