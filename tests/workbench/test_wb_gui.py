@@ -88,6 +88,10 @@ def test_crease_command_creases_the_picked_edge(smoke):
     assert smoke["crease_measured"] and all(abs(a - 12.0) < 1e-7 for a in smoke["crease_measured"])
 
 
+def test_crease_edges_are_drawn_red(smoke):
+    assert smoke["crease_indices"] and smoke["red_edges"] == sorted(smoke["crease_indices"])
+
+
 def test_export_command_wrote_step(smoke):
     assert smoke["step_size"] > 1000
 

@@ -69,6 +69,9 @@ def run():
         cmd("Cyclidic_Crease")
         doc.recompute()
         report["crease_measured"] = list(net.CreaseAnglesMeasured)
+        colours = list(net.ViewObject.LineColorArray)
+        report["red_edges"] = [i + 1 for i, c in enumerate(colours) if c[0] > 0.5 and c[1] < 0.3]
+        report["crease_indices"] = list(net.CreaseEdgeIndices)
         sel.clearSelection(); sel.addSelection(net)
         cmd("Cyclidic_Fair")
         for name in ("Cyclidic_Panels", "Cyclidic_Beams", "Cyclidic_Members"):
