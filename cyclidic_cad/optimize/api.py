@@ -32,9 +32,9 @@ import scipy.sparse as sp
 from ..errors import CyclidicInputError
 from ..mesh import QuadMesh
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
-from .constraints import (AUX_SIZE, angle_block, angle_defects, circle_block, fit_circles, fit_planes,
-                          plane_block)
-from .solver import LMState, schur_step
+from .constraints import (AUX_SIZE, angle_block, angle_defects, circle_block, edge_guard_block, fit_circles,
+                          fit_planes, plane_block)
+from .solver import LMState, SchurSolver
 from .stencils import boundary_tangents, fairness_operator, vertex_normals, vertex_rings
 
 __all__ = ["OptimizeResult", "ConvergenceError", "optimize", "circularize", "planarize", "conicalize",
@@ -175,10 +175,29 @@ def _basis(n, fixed, sliding, tangents):
     return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(3 * n, k))
 
 
+def _pattern_compatible(Q, faces, n, T):
+    """``Q`` with the entries outside the face-incidence pattern (vertex pairs that share no
+    face, e.g. the ends of a second difference) moved onto the diagonal as absolute row sums:
+    an SPD majorant of ``Q`` that adds no fill to the factorised matrix."""
+    k = np.arange(4)
+    a = np.repeat(faces, 4, axis=1).reshape(-1)
+    b = np.tile(faces, (1, 4)).reshape(-1)
+    P = sp.csr_matrix((np.ones(len(a)), (a, b)), shape=(n, n))
+    P3 = sp.kron(P, np.ones((3, 3)), format="csr")
+    Pz = (abs(T).T @ P3 @ abs(T)).tocsr()
+    Pz.data[:] = 1.0
+    Q = Q.tocsr()
+    inside = Q.multiply(Pz).tocsr()
+    outside = (Q - inside).tocsr()
+    comp = np.asarray(abs(outside).sum(axis=1)).ravel()
+    del k
+    return (inside + sp.diags(comp)).tocsr()
+
+
 def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT_TOLERANCE, fixed=None,
              boundary: str = "free", closeness: float = 1.0, tangential: float = 0.1, fairness: float = 0.01,
              weights=None, max_iter: int = 200, target: float | None = None, angle_target: float | None = None,
-             raise_on_failure: bool = False) -> OptimizeResult:
+             min_edge: float = 0.5, raise_on_failure: bool = False) -> OptimizeResult:
     """Move the vertices of ``mesh`` until it is circular / planar / conical.
 
     Parameters
@@ -210,6 +229,10 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         Iteration budget; if exhausted the result has ``converged=False``.
     target, angle_target:
         Override the convergence targets (see ``tol``).
+    min_edge:
+        Edges shorter than this fraction of their input length are pushed back (a smooth
+        one-sided penalty, growing to the strength of the constraints as the edge vanishes): it keeps the optimiser from the degenerate
+        "solution" of merging two corners of a quad.  ``0`` switches it off.
     raise_on_failure:
         Raise :class:`ConvergenceError` instead of returning ``converged=False``.
 
@@ -287,6 +310,7 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
     k0 = np.concatenate([Cn @ X0.reshape(-1), Ct @ X0.reshape(-1), np.zeros(F.shape[0])])
     KT = (K @ T).tocsr()
     Q0 = (KT.T @ KT).tocsr()
+    Q0p = _pattern_compatible(Q0, faces, n, T)
 
     # ---------------------------------------------------------------- auxiliaries
     s_aux = AUX_SIZE[mode]
@@ -298,6 +322,9 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
     else:
         cverts, cring = np.zeros(0, dtype=np.int64), np.zeros((0, 4), dtype=np.int64)
 
+    edges = mesh.edges
+    edge_floor = min_edge * np.linalg.norm(X0[edges[:, 1]] - X0[edges[:, 0]], axis=1)
+
     def constraints(X, A):
         if mode == "circular":
             r, R, C, V = circle_block(X, A, faces, 3 * n)
@@ -307,6 +334,9 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
             ra, Ra, Ca, Va = angle_block(X, cverts, cring, len(r))
             r = np.concatenate([r, ra])
             R, C, V = np.concatenate([R, Ra]), np.concatenate([C, Ca]), np.concatenate([V, Va])
+        ra, Ra, Ca, Va = edge_guard_block(X, edges, edge_floor, len(r))
+        r = np.concatenate([r, ra])
+        R, C, V = np.concatenate([R, Ra]), np.concatenate([C, Ca]), np.concatenate([V, Va])
         J = sp.csr_matrix((V, (R, C)), shape=(len(r), 3 * n + m * s_aux))
         return r, J
 
@@ -317,7 +347,7 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
             r = plane_block(X, A, faces, 3 * n, g0)[0]
         if len(cverts):
             r = np.concatenate([r, angle_defects(X, cverts, cring)])
-        return r
+        return np.concatenate([r, edge_guard_block(X, edges, edge_floor, 0)[0]])
 
     def measure(X):
         mm = mesh.with_vertices(X)
@@ -334,6 +364,8 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
 
     # ---------------------------------------------------------------- iterate
     lm = LMState()
+    solver = SchurSolver(m, s_aux)
+    fact_state = None
     sc = 1.0 if (closeness > 0 or fairness > 0) else 0.0
     decaying = False
     history = []
@@ -351,9 +383,15 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         Jx = (J[:, :3 * n] @ T).tocsr()
         Ja = J[:, 3 * n:].tocsr()
         Q = (sc * sc) * Q0 if sc > 0 else None
+        Qp = (sc * sc) * Q0p if sc > 0 else None
         gq = sc * (KT.T @ rs) if sc > 0 else None
         try:
-            dz, da = schur_step(Jx, Ja, rc, Q, gq, m, s_aux, lm.lam)
+            reuse = (fact_state is not None and 0.05 <= lm.lam / fact_state[0] <= 20.0
+                     and abs(sc * sc - fact_state[1] ** 2) <= 10.0 * lm.lam)
+            nf = solver.factorizations
+            dz, da = solver.step(Jx, Ja, rc, Q, gq, lm.lam, reuse=reuse, Qp=Qp)
+            if solver.factorizations != nf:
+                fact_state = (lm.lam, sc)
         except RuntimeError:  # singular factorisation: damp harder
             lm.reject()
             if lm.lam > lm.lam_max:
@@ -371,17 +409,18 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         pred = E - float(lin_c @ lin_c + np.sum(lin_s ** 2))
         actual = E - En
         rho = actual / pred if pred > 0 else -1.0
-        history.append(dict(iteration=it, energy=E, constraint=float(rc @ rc), lam=lm.lam, scale=sc,
-                            accepted=bool(rho > 1e-4)))
+        history.append(dict(iteration=it, rho=rho, step=float(np.abs(dz).max()) if len(dz) else 0.0, energy=E, constraint=float(rc @ rc), lam=lm.lam, scale=sc,
+                            accepted=bool(rho > 1e-4), factorizations=solver.factorizations,
+                            pcg=solver.pcg_iterations))
         if rho > 1e-4 and np.isfinite(En):
             X, A = Xn, An
             lm.accept(rho)
             fr, vr, ok = measure(X)
             rel = actual / max(E, 1e-300)
-            if not decaying and (rel < 1e-3 or it >= max_iter // 4):
+            if not decaying and (rel < 1e-2 or it >= max_iter // 4):
                 decaying = True
             if decaying and sc > 0:
-                sc = sc * 0.1 if sc > 1e-10 else 0.0
+                sc = sc * 0.01 if sc > 1e-10 else 0.0
             if sc == 0.0 and rel < 1e-12:
                 stall += 1
             else:

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["AUX_SIZE", "fit_circles", "fit_planes", "circle_block", "plane_block", "angle_block",
-           "angle_defects"]
+           "angle_defects", "edge_guard_block"]
 
 AUX_SIZE = {"circular": 7, "planar": 4, "conical": 4}
 
@@ -133,6 +133,24 @@ def plane_block(X, A, faces, aux0, g0):
          acol[:, 0:3].reshape(-1)]
     V = [np.broadcast_to(a[:, None], (m, 4, 3)).reshape(-1), dp.reshape(-1), -np.ones(4 * m), a.reshape(-1)]
     return r, np.concatenate(R), np.concatenate(C), np.concatenate(V)
+
+
+def edge_guard_block(X, edges, floor, row0):
+    """One-sided rows ``max(0, floor - l)^2 / floor`` per edge (``l = |x_b - x_a|``, ``floor:
+    (e,)``; smooth at ``l = floor``), starting at ``row0``: they keep edges from collapsing (two coincident corners make any quad trivially
+    "circular" — a degenerate solution the projection would otherwise happily find)."""
+    d = X[edges[:, 1]] - X[edges[:, 0]]
+    ln = np.linalg.norm(d, axis=1)
+    active = ln < floor
+    fl = np.where(floor > 0, floor, 1.0)
+    r = np.where(active, (floor - ln) ** 2 / fl, 0.0)
+    idx = np.nonzero(active)[0]
+    g = 2.0 * (floor[idx] - ln[idx]) / fl[idx]            # d r / d(-l)
+    u = g[:, None] * d[idx] / np.where(ln[idx] > 0, ln[idx], 1.0)[:, None]
+    cols = np.concatenate([edges[idx, 1:2] * 3 + np.arange(3), edges[idx, 0:1] * 3 + np.arange(3)], axis=1)
+    vals = np.concatenate([-u, u], axis=1)
+    rows = row0 + np.repeat(idx, 6)
+    return r, rows, cols.reshape(-1), vals.reshape(-1)
 
 
 def angle_defects(X, verts, ring4, *, jacobian=False):

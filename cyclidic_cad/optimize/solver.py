@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["LMState", "schur_step"]
+__all__ = ["LMState", "SchurSolver"]
 
 
 @dataclass
@@ -22,12 +22,13 @@ class LMState:
 
     lam: float = 1e-3
     nu: float = 2.0
-    lam_min: float = 1e-9
+    lam_min: float = 1e-10
     lam_max: float = 1e10
     history: list = field(default_factory=list)
 
     def accept(self, rho: float):
-        self.lam = max(self.lam_min, self.lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3))
+        factor = 0.1 if rho > 0.75 else max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
+        self.lam = max(self.lam_min, self.lam * factor)
         self.nu = 2.0
 
     def reject(self):
@@ -43,36 +44,95 @@ def _block_diag(H: sp.spmatrix, m: int, s: int) -> np.ndarray:
     return out
 
 
-def schur_step(Jx: sp.csr_matrix, Ja: sp.csr_matrix, r: np.ndarray, Q: sp.spmatrix | None, gq: np.ndarray | None,
-               m: int, s: int, lam: float):
-    """Solve ``(J^T J + Q + lam I) delta = -(J^T r + gq)`` for ``delta = (dx, da)``.
+def _pcg(A, b, apply_m, tol, maxiter, probe=3, probe_tol=1e-2):
+    """Preconditioned conjugate gradients; returns ``(x, converged, iterations)``.  Gives up
+    early when after ``probe`` iterations the relative residual is still above ``probe_tol``
+    (the preconditioner is then too far from the matrix to be worth it)."""
+    x = np.zeros_like(b)
+    r = b.copy()
+    bn = float(np.linalg.norm(b))
+    if bn == 0:
+        return x, True, 0
+    z = apply_m(r)
+    p = z.copy()
+    rz = float(r @ z)
+    for k in range(1, maxiter + 1):
+        Ap = A @ p
+        pAp = float(p @ Ap)
+        if not pAp > 0:
+            return x, False, k
+        alpha = rz / pAp
+        x += alpha * p
+        r -= alpha * Ap
+        rel = np.linalg.norm(r) / bn
+        if rel <= tol:
+            return x, True, k
+        if k == probe and rel > probe_tol:
+            return x, False, k
+        z = apply_m(r)
+        rz_new = float(r @ z)
+        p = z + (rz_new / rz) * p
+        rz = rz_new
+    return x, False, maxiter
+
+
+class SchurSolver:
+    """Solves ``(J^T J + Q + lam I) delta = -(J^T r + gq)`` for ``delta = (dx, da)``.
 
     ``Jx: (k, N)`` constraint rows over the vertex unknowns, ``Ja: (k, m s)`` over the
-    auxiliaries (block structure ``s`` per face), ``Q: (N, N)`` the Gauss–Newton matrix of the
-    (linear) soft terms, ``gq: (N,)`` their gradient.
+    auxiliaries (``s`` per face), ``Q: (N, N)`` the Gauss–Newton matrix of the (linear) soft
+    terms, ``gq: (N,)`` their gradient.  The Schur complement is factorised by SuperLU; the
+    factorisation is kept and used as the preconditioner of conjugate gradients on the next
+    systems (the matrix changes little from one iteration to the next), and only refactorised
+    when that does not converge within ``pcg_maxiter`` iterations.
     """
-    N = Jx.shape[1]
-    JaT = Ja.T.tocsr()
-    Haa = _block_diag(JaT @ Ja, m, s) + lam * np.eye(s)
-    Binv = np.linalg.inv(Haa)
-    ga = -(JaT @ r)
-    if N == 0:
-        da = np.einsum("mij,mj->mi", Binv, ga.reshape(m, s)).reshape(-1)
-        return np.zeros(0), da
-    B = sp.bsr_matrix((Binv, np.arange(m), np.arange(m + 1)), shape=(m * s, m * s))
-    JxT = Jx.T.tocsr()
-    Hxa = (JxT @ Ja).tocsr()
-    Hxx = JxT @ Jx
-    if Q is not None:
-        Hxx = Hxx + Q
-    Hxx = Hxx + lam * sp.identity(N, format="csr")
-    HB = (Hxa @ B).tocsr()
-    S = (Hxx - HB @ Hxa.T).tocsc()
-    gx = -(JxT @ r)
-    if gq is not None:
-        gx = gx - gq
-    rhs = gx - HB @ ga
-    lu = spla.splu(S, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
-    dx = lu.solve(rhs)
-    da = np.einsum("mij,mj->mi", Binv, (ga - Hxa.T @ dx).reshape(m, s)).reshape(-1)
-    return dx, da
+
+    def __init__(self, m: int, s: int, *, pcg_tol: float = 1e-9, pcg_maxiter: int = 15):
+        self.m, self.s = m, s
+        self.lu = None
+        self.pcg_tol, self.pcg_maxiter = pcg_tol, pcg_maxiter
+        self.factorizations = 0
+        self.pcg_iterations = 0
+
+    def step(self, Jx, Ja, r, Q, gq, lam, reuse=True, Qp=None):
+        """One solve; ``reuse=False`` forces a fresh factorisation.  ``Qp``: an SPD majorant of
+        ``Q`` with no entries outside the pattern of ``Jx^T Jx``; the factorised matrix uses it
+        (less fill), conjugate gradients then solve the exact system with it as preconditioner."""
+        m, s = self.m, self.s
+        N = Jx.shape[1]
+        JaT = Ja.T.tocsr()
+        Haa = _block_diag(JaT @ Ja, m, s) + lam * np.eye(s)
+        Binv = np.linalg.inv(Haa)
+        ga = -(JaT @ r)
+        if N == 0:
+            da = np.einsum("mij,mj->mi", Binv, ga.reshape(m, s)).reshape(-1)
+            return np.zeros(0), da
+        B = sp.bsr_matrix((Binv, np.arange(m), np.arange(m + 1)), shape=(m * s, m * s))
+        JxT = Jx.T.tocsr()
+        Hxa = (JxT @ Ja).tocsr()
+        Hxx = JxT @ Jx
+        if Q is not None:
+            Hxx = Hxx + Q
+        Hxx = Hxx + lam * sp.identity(N, format="csr")
+        HB = (Hxa @ B).tocsr()
+        S = (Hxx - HB @ Hxa.T).tocsc()
+        gx = -(JxT @ r)
+        if gq is not None:
+            gx = gx - gq
+        rhs = gx - HB @ ga
+        dx, ok = None, False
+        if self.lu is not None and reuse:
+            dx, ok, k = _pcg(S, rhs, self.lu.solve, self.pcg_tol, self.pcg_maxiter)
+            self.pcg_iterations += k
+        if not ok:
+            M = S if Qp is None else (S - Q + Qp).tocsc()
+            self.lu = spla.splu(M, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                                options={"SymmetricMode": True})
+            self.factorizations += 1
+            if Qp is None:
+                dx = self.lu.solve(rhs)
+            else:
+                dx, ok, k = _pcg(S, rhs, self.lu.solve, self.pcg_tol, 4 * self.pcg_maxiter, probe=10 ** 9)
+                self.pcg_iterations += k
+        da = np.einsum("mij,mj->mi", Binv, (ga - Hxa.T @ dx).reshape(m, s)).reshape(-1)
+        return dx, da
