@@ -180,6 +180,7 @@ def _arc(rows, n: int) -> Geom_BSplineCurve:
 
 
 _LINES = {}
+_LINEAR_KNOTS = None
 
 
 def side_pcurve(side: int, reverse: bool = False, rho: float = 1.0, exact_line: float = 0.0):
@@ -207,7 +208,10 @@ def side_pcurve(side: int, reverse: bool = False, rho: float = 1.0, exact_line: 
     warr = TColStd_Array1OfReal(1, 2)
     warr.SetValue(1, 1.0)
     warr.SetValue(2, float(rho))
-    return Geom2d_BSplineCurve(poles, warr, _real_array([0.0, 1.0]), _int_array([2, 2]), 1, False)
+    global _LINEAR_KNOTS
+    if _LINEAR_KNOTS is None:  # copied by the constructor: built once
+        _LINEAR_KNOTS = (_real_array([0.0, 1.0]), _int_array([2, 2]))
+    return Geom2d_BSplineCurve(poles, warr, *_LINEAR_KNOTS, 1, False)
 
 
 def surface_nurbs(surface) -> NurbsSurface:
