@@ -2,9 +2,9 @@
 
 A small software renderer (numpy + Pillow, no display, no OpenGL): orthographic view from an
 azimuth/elevation, flat Lambert shading with two lights, two-sided colours (front and back faces
-of an open shell differ), the painter's algorithm over quads and line segments (lines are biased
-towards the viewer so that edges lying on the surface stay visible, while edges behind the
-surface are hidden by it), supersampled then downscaled for smooth edges.
+of an open shell differ), the painter's algorithm for the quads, a z-buffer of the same quads
+to hide the parts of lines (creases, members, beams) that lie behind the surface, supersampled
+then downscaled for smooth edges.
 
 Pillow is imported only when a picture is made (it is not a dependency of the core).
 
@@ -53,11 +53,13 @@ class Scene:
             self.quads.append(q)
             self.quad_style.append((front, back, outline, float(width)))
 
-    def add_segments(self, segments, colour=COLOURS["beam"], width=1.0):
+    def add_segments(self, segments, colour=COLOURS["beam"], width=1.0, slack=0.0):
+        """Line segments ``(n, 2, 3)``; ``slack``: how far (relative to each segment's length) a
+        segment may lie behind the surface and still be drawn (a chord under a curved surface)."""
         s = np.asarray(segments, dtype=float).reshape(-1, 2, 3)
         if len(s):
             self.lines.append(s)
-            self.line_style.append((colour, float(width)))
+            self.line_style.append((colour, float(width), float(slack)))
 
     def add_polyline(self, points, colour=COLOURS["crease"], width=2.0):
         p = np.asarray(points, dtype=float).reshape(-1, 3)
@@ -117,37 +119,52 @@ class Scene:
             shade_q.append((np.clip(lam, 0, 1.15), facing >= 0))
             depth = z.mean(axis=1)
             prims.extend((float(d), 0, g, i) for i, d in enumerate(depth) if np.isfinite(d))
-        proj_l = []
-        bias = 2e-3 * diag
-        for g, s in enumerate(self.lines):
-            x, y, z = project(s)
-            proj_l.append(np.stack([x, y], axis=-1))
-            depth = z.min(axis=1) - bias * (1 + self.line_style[g][1])
-            prims.extend((float(d), 1, g, i) for i, d in enumerate(depth) if np.isfinite(d))
         prims.sort(key=lambda p: -p[0])
         img = Image.new("RGB", (W, H), tuple(background))
         draw = ImageDraw.Draw(img)
         for _, kind, g, i in prims:
-            if kind == 0:
-                front, back, outline, width = self.quad_style[g]
-                lam, is_front = shade_q[g][0][i], shade_q[g][1][i]
-                base = np.asarray(front if is_front else back, dtype=float)
-                col = tuple(int(c) for c in np.clip(base * lam, 0, 255))
-                pts = [tuple(p) for p in proj_q[g][i]]
-                if outline is None:
-                    draw.polygon(pts, fill=col, outline=col)
-                else:
-                    draw.polygon(pts, fill=col)
-                    draw.line(pts + [pts[0]], fill=tuple(outline), width=max(1, int(round(width * supersample))))
+            front, back, outline, width = self.quad_style[g]
+            lam, is_front = shade_q[g][0][i], shade_q[g][1][i]
+            base = np.asarray(front if is_front else back, dtype=float)
+            col = tuple(int(c) for c in np.clip(base * lam, 0, 255))
+            pts = [tuple(p) for p in proj_q[g][i]]
+            if outline is None:
+                draw.polygon(pts, fill=col, outline=col)
             else:
-                colour, width = self.line_style[g]
-                a, b = proj_l[g][i]
+                draw.polygon(pts, fill=col)
+                draw.line(pts + [pts[0]], fill=tuple(outline), width=max(1, int(round(width * supersample))))
+        # lines: cut into pixel-long pieces, each kept where it is not behind the surface (z-buffer)
+        if self.lines:
+            sizes = [np.linalg.norm(q[:, 2] - q[:, 0], axis=1) for q in self.quads]
+            qsize = float(np.median(np.concatenate(sizes))) if sizes else 0.0
+            zbuf = _zbuffer([np.stack(project(q), axis=-1) for q in self.quads], W, H)
+            eps0 = 2e-3 * diag + 0.05 * qsize
+            for g, seg in enumerate(self.lines):
+                colour, width, slack = self.line_style[g]
+                seg_len = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
                 w = max(1, int(round(width * supersample)))
-                draw.line([tuple(a), tuple(b)], fill=tuple(colour), width=w)
-                if w > 2:
-                    r = w / 2
-                    for p in (a, b):
-                        draw.ellipse([p[0] - r, p[1] - r, p[0] + r, p[1] + r], fill=tuple(colour))
+                x, y, z = project(seg)
+                P = np.stack([x, y, z], axis=-1)  # (n, 2, 3)
+                length = np.hypot(P[:, 1, 0] - P[:, 0, 0], P[:, 1, 1] - P[:, 0, 1])
+                for k in range(len(P)):
+                    n = max(1, int(math.ceil(length[k] / 2.0)))
+                    f = np.linspace(0.0, 1.0, n + 1)
+                    pts = P[k, 0] + f[:, None] * (P[k, 1] - P[k, 0])
+                    mid = 0.5 * (pts[1:] + pts[:-1])
+                    xi = np.clip(mid[:, 0].astype(int), 0, W - 1)
+                    yi = np.clip(mid[:, 1].astype(int), 0, H - 1)
+                    vis = mid[:, 2] <= zbuf[yi, xi] + eps0 + slack * seg_len[k]
+                    if not vis.any():
+                        continue
+                    # draw each run of visible pieces as one line
+                    edges = np.diff(np.r_[0, vis.astype(np.int8), 0])
+                    for j0, j1 in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
+                        run = [tuple(p[:2]) for p in pts[j0:j1 + 1]]
+                        draw.line([run[0], run[-1]], fill=tuple(colour), width=w)
+                        if w > 2:
+                            r = w / 2
+                            for p0 in (run[0], run[-1]):
+                                draw.ellipse([p0[0] - r, p0[1] - r, p0[0] + r, p0[1] + r], fill=tuple(colour))
         if supersample > 1:
             img = img.resize((int(size[0]), int(size[1])), Image.LANCZOS)
         return img
@@ -161,30 +178,77 @@ class Scene:
         return str(path)
 
 
+def _zbuffer(projected, W, H):
+    """Nearest depth per pixel of quads ``projected: [(k, 4, 3) (x, y, depth)]`` (two triangles
+    each), ``inf`` where no quad covers the pixel."""
+    zbuf = np.full((H, W), np.inf)
+    tris = np.concatenate([np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]]) for q in projected])
+    tris = tris[np.all(np.isfinite(tris), axis=(1, 2))]
+    lo = np.floor(tris[:, :, :2].min(axis=1)).astype(int)
+    hi = np.ceil(tris[:, :, :2].max(axis=1)).astype(int)
+    lo = np.maximum(lo, 0)
+    hi = np.minimum(hi, [W - 1, H - 1])
+    a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
+    det = (b[:, 1] - c[:, 1]) * (a[:, 0] - c[:, 0]) + (c[:, 0] - b[:, 0]) * (a[:, 1] - c[:, 1])
+    ok = (np.abs(det) > 1e-12) & np.all(hi >= lo, axis=1)
+    for i in np.nonzero(ok)[0]:
+        (x0, y0), (x1, y1) = lo[i], hi[i]
+        (ax, ay, az), (bx, by, bz), (cx, cy, cz) = tris[i]
+        X = np.arange(x0, x1 + 1) + 0.5 - cx
+        Y = (np.arange(y0, y1 + 1) + 0.5 - cy)[:, None]
+        d = det[i]
+        l1 = ((by - cy) * X + (cx - bx) * Y) / d
+        l2 = ((cy - ay) * X + (ax - cx) * Y) / d
+        l3 = 1.0 - l1 - l2
+        z = np.where((l1 >= -1e-9) & (l2 >= -1e-9) & (l3 >= -1e-9), l1 * az + l2 * bz + l3 * cz, np.inf)
+        sub = zbuf[y0:y1 + 1, x0:x1 + 1]
+        np.minimum(sub, z, out=sub)
+    return zbuf
+
+
 def unit3(v):
     v = np.asarray(v, dtype=float)
     return v / np.linalg.norm(v)
 
 
+def _fine_grid(ps, layout, f, minimum: int = 6):
+    """Parameters ``(t, s)`` refining patch ``f``'s panel grid (or a uniform grid) so that the
+    picture's facets follow the curved surface closely."""
+    if layout is None:
+        return np.linspace(0, 1, minimum + 1), np.linspace(0, 1, minimum + 1)
+    out = []
+    for P in layout.params[f]:
+        P = np.asarray(P, dtype=float)
+        r = max(1, int(math.ceil(minimum / max(len(P) - 1, 1))))
+        fine = np.concatenate([np.linspace(a, b, r + 1)[:-1] for a, b in zip(P[:-1], P[1:])] + [P[-1:]])
+        out.append(fine)
+    return out[0], out[1]
+
+
 def render_model(net, path=None, *, layout=None, beams=True, members=True, creases=True, samples: int = 6,
                  size=(960, 640), **view):
-    """Picture of a cyclidic net: the surface (or the panels of ``layout``, a
-    :class:`~cyclidic_cad.fabrication.PanelLayout`, outlined by their beams), the patch boundary
-    arcs (curved members) and the creases in red.  Writes a PNG to ``path`` (atomically) if given;
+    """Picture of a cyclidic net: the surface (coloured as panels when ``layout``, a
+    :class:`~cyclidic_cad.fabrication.PanelLayout`, is given, with the panel edges drawn as the
+    beams), the patch boundary arcs (curved members) and the creases in red.  The surface is
+    drawn from the patches sampled on a refinement of the panel grid (curvature lines), the lines
+    are hidden where the surface covers them.  Writes a PNG to ``path`` (atomically) if given;
     returns the ``PIL.Image``."""
-    from .sampling import sample_grid
-
     sc = Scene()
     ps = net.patches
-    if layout is not None:
-        sc.add_quads(layout.mesh.quads, COLOURS["panel"], COLOURS["panel_back"],
-                     outline=COLOURS["beam"] if beams else None, width=0.7)
-    else:
-        g = sample_grid(ps, samples, samples)
-        sc.add_quads(g.subquads(), COLOURS["surface"], COLOURS["surface_back"])
-    # patch boundary arcs: sampled along each mesh edge from one of its faces
+    front = COLOURS["panel"] if layout is not None else COLOURS["surface"]
+    back = COLOURS["panel_back"] if layout is not None else COLOURS["surface_back"]
+    cells = []
+    for f in range(len(ps)):
+        t, s = _fine_grid(ps, layout, f, samples)
+        P = ps.evaluate(t, s, faces=[f])[0]
+        cells.append(np.stack([P[:-1, :-1], P[1:, :-1], P[1:, 1:], P[:-1, 1:]], axis=2).reshape(-1, 4, 3))
+    sc.add_quads(np.concatenate(cells), front, back)
+    if layout is not None and beams:
+        V, E = layout.mesh.vertices, layout.mesh.edges
+        inner = layout.edge_net_edge < 0
+        sc.add_segments(np.stack([V[E[inner, 0]], V[E[inner, 1]]], axis=1), COLOURS["beam"], 0.8, slack=0.1)
     mesh = net.mesh
-    t = np.linspace(0.0, 1.0, 13)
+    t = np.linspace(0.0, 1.0, 17)
     ef, es = mesh.edge_faces, mesh.edge_sides
     use0 = ef[:, 0] >= 0
     F = np.where(use0, ef[:, 0], ef[:, 1])
@@ -193,10 +257,10 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
     crease = net.crease_of_edge >= 0
     if members:
         segs = np.stack([P[~crease, :-1], P[~crease, 1:]], axis=2).reshape(-1, 2, 3)
-        sc.add_segments(segs, COLOURS["member"], 1.6)
+        sc.add_segments(segs, COLOURS["member"], 1.6, slack=0.05)
     if creases and crease.any():
         segs = np.stack([P[crease, :-1], P[crease, 1:]], axis=2).reshape(-1, 2, 3)
-        sc.add_segments(segs, COLOURS["crease"], 3.2)
+        sc.add_segments(segs, COLOURS["crease"], 3.2, slack=0.05)
     img = sc.image(size=size, **view)
     if path is not None:
         from .atomic import atomic_path
