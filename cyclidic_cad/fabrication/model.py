@@ -250,7 +250,10 @@ class FabricationModel:
             g = lay.grid_ids[f]
             pv[mesh.faces[f]] = [g[0, 0], g[-1, 0], g[-1, -1], g[0, -1]]
         n0 = lay.vertex_axes[pv[E[:, 0]]]
-        # at a crease vertex the member takes the bisector; elsewhere the vertex axis
+        # on a crease edge the member takes the bisector of the two sides' normals.  An arc
+        # leaving a crease vertex across the crease lies in one side; there the bisector
+        # b = cos(phi/2) n_side +- sin(phi/2) t_arc (all three are perpendicular to the crease),
+        # so projecting b perpendicular to the arc's tangent gives exactly that side's normal.
         centre, radius = arc_circle(x0, t, x1)
         chord = x1 - x0
         axis = np.cross(t, chord)

@@ -46,10 +46,10 @@ from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_So
 
 from ..fabrication.model import COLORS, FabricationModel
 from ..fabrication.solids import MemberSet, NodeSet, PlanarSolids
-from .export import Group
+from .export import Group, Model
 
 __all__ = ["planar_solid", "planar_solids", "member_solid", "member_solids", "node_solid", "node_solids",
-           "fabrication_groups", "export_fabrication_step", "is_valid", "volume", "face_types", "SURFACE_TYPES"]
+           "fabrication_groups", "fabrication_model", "export_fabrication_step", "is_valid", "volume", "face_types", "SURFACE_TYPES"]
 
 SURFACE_TYPES = {GeomAbs_Plane: "plane", GeomAbs_Cylinder: "cylinder", GeomAbs_Cone: "cone",
                  GeomAbs_Sphere: "sphere", GeomAbs_Torus: "torus", GeomAbs_BezierSurface: "bezier",
@@ -327,12 +327,22 @@ def fabrication_groups(model: FabricationModel, colors: dict | None = None, laye
     return groups
 
 
+def fabrication_model(model: FabricationModel, name: str = "fabrication", surface=None, colors=None,
+                      layers=None) -> Model:
+    """An :class:`~cyclidic_cad.occ.export.Model` with the fabrication groups (after the
+    surface groups of a :class:`~cyclidic_cad.occ.shells.NetShape` if given): what
+    :func:`~cyclidic_cad.occ.step.export_step` writes and what
+    ``cyclidic_cad.integrations.cadquery.assembly`` / ``...build123d.compound`` turn into a
+    cadquery assembly / build123d compound tree."""
+    groups = (list(surface.groups()) if surface is not None else []) + fabrication_groups(model, colors, layers)
+    return Model(name, groups)
+
+
 def export_fabrication_step(path, model: FabricationModel, name: str = "fabrication", surface=None,
                             unit: str = "m", **kw) -> str:
     """Write the fabrication model (optionally with the surface groups of a
     :class:`~cyclidic_cad.occ.shells.NetShape`) to STEP: product tree ``name`` -> groups
-    ``panels``, ``beams``, ``members``, ``nodes`` -> one named, coloured part per solid."""
-    from .export import Model
+    ``panels``, ``beams``, ``members``, ``nodes`` -> one named, coloured part per solid, each
+    group on its own layer."""
     from .step import export_step
-    groups = (list(surface.groups()) if surface is not None else []) + fabrication_groups(model)
-    return export_step(path, Model(name, groups), unit=unit, **kw)
+    return export_step(path, fabrication_model(model, name, surface), unit=unit, **kw)

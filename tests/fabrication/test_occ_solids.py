@@ -106,3 +106,26 @@ def test_step_product_tree(tmp_path):
     # every solid read back is still valid and the planar ones still planar
     for _, sh in back.groups["beams"][:10] + back.groups["panels"][:10]:
         assert S.is_valid(sh) and set(S.face_types(sh)) == {"plane"}
+
+
+def test_step_with_surface_and_assemblies(tmp_path):
+    """The fabrication groups join the surface groups in one product tree; the cadquery and
+    build123d integrations turn the same model into an assembly / labelled compound."""
+    from cyclidic_cad.occ import build_shell
+    net = NETS["open"]
+    m = fabricate(net, FabricationSpec(counts=1, beams="interior", members=True, nodes="net", beam_height=0.05,
+                                       beam_width=0.01))
+    assert m.beams is None  # one panel per patch: no edge inside a patch
+    model = S.fabrication_model(m, "tower", surface=build_shell(net))
+    assert [g.name for g in model.groups][-3:] == ["panels", "members", "nodes"]
+    back = read_step(S.export_fabrication_step(tmp_path / "t.step", m, "tower", surface=build_shell(net)))
+    assert {"surface", "panels", "members", "nodes"} <= set(back.groups)
+    cqi = pytest.importorskip("cyclidic_cad.integrations.cadquery")
+    asm = cqi.assembly(model)
+    names = {c.name for c in asm.children}
+    assert {"panels", "members", "nodes"} <= names
+    panels = next(c for c in asm.children if c.name == "panels")
+    assert [c.name for c in panels.children] == m.panels.names
+    bdi = pytest.importorskip("cyclidic_cad.integrations.build123d")
+    comp = bdi.compound(model)
+    assert "members" in [c.label for c in comp.children]
