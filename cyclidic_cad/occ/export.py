@@ -179,8 +179,9 @@ def saved_static(values: dict):
                 raise ValueError(f"OCCT refused {k} = {value!r}")
         yield
     finally:
+        setters = {"r": Interface_Static.SetRVal_s, "i": Interface_Static.SetIVal_s, "c": Interface_Static.SetCVal_s}
         for k, (kind, v) in old.items():
-            {"r": Interface_Static.SetRVal_s, "i": Interface_Static.SetIVal_s, "c": Interface_Static.SetCVal_s}[kind](k, v)
+            setters[kind](k, v)
 
 
 @contextlib.contextmanager

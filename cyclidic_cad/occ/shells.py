@@ -22,7 +22,7 @@ import numpy as np
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.GeomAbs import GeomAbs_C0, GeomAbs_G1
-from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec
+from OCP.gp import gp_Pnt, gp_Vec
 from OCP.Precision import Precision
 from OCP.TopAbs import TopAbs_FORWARD, TopAbs_REVERSED
 from OCP.TopoDS import (TopoDS_Compound, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_Solid,
@@ -285,7 +285,7 @@ def build_shell(net: CyclidicNet, tolerance: float | None = None, solid: bool | 
     reversed_ = False
     shape = shell
     if solid:
-        if _polyhedral_volume(mesh) < 0:
+        if _signed_volume(ps) < 0:
             shell.Reverse()
             reversed_ = True
         shape = TopoDS_Solid()
@@ -294,10 +294,21 @@ def build_shell(net: CyclidicNet, tolerance: float | None = None, solid: bool | 
     return NetShape(net, shell, shape, faces, edges, vertices, start, rho, primary, tol, reversed_)
 
 
-def _polyhedral_volume(mesh) -> float:
-    """Signed volume enclosed by the quads (positive when corner order 0 -> 1 -> 2 -> 3 turns
-    counter-clockwise seen from outside, i.e. the patch normals ``Pu x Pv`` point outwards)."""
-    q = mesh.quads
-    tri = np.einsum("ij,ij->i", q[:, 0], np.cross(q[:, 1], q[:, 2])) + np.einsum(
-        "ij,ij->i", q[:, 0], np.cross(q[:, 2], q[:, 3]))
-    return float(tri.sum() / 6.0)
+def _signed_volume(patches: PatchSet, n: int = 4) -> float:
+    """Volume enclosed by the patches, ``(1/3) sum of integrals of x . (Pu x Pv)`` by n x n-point
+    Gauss quadrature of each patch: positive when the normals ``Pu x Pv`` point outwards."""
+    from ..patches import bernstein
+    x, w = np.polynomial.legendre.leggauss(n)
+    t, w = 0.5 * (x + 1.0), 0.5 * w
+    B0, B1 = bernstein(t), bernstein(t, 1)
+    Q = np.moveaxis(patches.homogeneous, -1, 1)          # (m, 4, 3, 3)
+    X = B0 @ Q @ B0.T                                     # (m, 4, n, n) homogeneous values
+    Xu = B1 @ Q @ B0.T
+    Xv = B0 @ Q @ B1.T
+    W = X[:, 3:]
+    P = X[:, :3] / W
+    Pu = (Xu[:, :3] - P * Xu[:, 3:]) / W
+    Pv = (Xv[:, :3] - P * Xv[:, 3:]) / W
+    (ux, uy, uz), (vx, vy, vz) = Pu.transpose(1, 0, 2, 3), Pv.transpose(1, 0, 2, 3)
+    f = P[:, 0] * (uy * vz - uz * vy) + P[:, 1] * (uz * vx - ux * vz) + P[:, 2] * (ux * vy - uy * vx)
+    return float(w @ f.sum(axis=0) @ w / 3.0)

@@ -209,7 +209,6 @@ def test_located_copies_are_instances_of_one_part(tmp_path):
     assert [n for n, _ in parts] == ["N0", "N1"]
     xs = []
     for _, s in parts:
-        ex = TopExp_Explorer(s, TopAbs_FACE)
         xs.append(min(BRep_Tool.Pnt_s(v).X() for v in _vertices(s)))
     assert np.allclose(xs, [0.0, 5.0])
 
