@@ -111,6 +111,28 @@ class NetShape:
         """``BRepCheck_Analyzer`` on :attr:`shape`."""
         return bool(BRepCheck_Analyzer(self.shape).IsValid())
 
+    def mesh_edge_of(self, edge) -> int:
+        """Index of the mesh edge whose ``TopoDS_Edge`` is ``edge`` (any orientation; also a
+        cadquery/build123d edge) — e.g. for an edge a user selected; ``KeyError`` if none."""
+        return self._index(edge, "_edge_map", self.edges_by_mesh_edge)
+
+    def face_index_of(self, face) -> int:
+        """Index of the net face whose ``TopoDS_Face`` is ``face``; ``KeyError`` if none."""
+        return self._index(face, "_face_map", self.faces)
+
+    def _index(self, shape, cache, shapes) -> int:
+        from OCP.TopTools import TopTools_IndexedMapOfShape
+        m = getattr(self, cache, None)
+        if m is None:
+            m = TopTools_IndexedMapOfShape()
+            for x in shapes:
+                m.Add(x)
+            setattr(self, cache, m)
+        i = m.FindIndex(getattr(shape, "wrapped", shape))
+        if i == 0:
+            raise KeyError("the shape is not part of this NetShape")
+        return i - 1
+
     def crease_polylines(self) -> dict:
         """``{polyline id: [TopoDS_Edge, ...]}`` in mesh-edge order."""
         out: dict = {}

@@ -210,3 +210,14 @@ def test_recorded_continuity_agrees_with_occts_own_analysis(make):
     for e in net.mesh.interior_edges:
         c = BRep_Tool.Continuity_s(res.edges_by_mesh_edge[e], res.faces[ef[e, 0]], res.faces[ef[e, 1]])
         assert (c == GeomAbs_C0) == (net.crease_of_edge[e] >= 0)
+
+
+def test_selected_shapes_map_back_to_the_mesh():
+    res = build_shell(nets.creased_random())
+    for e in (0, 7, len(res.edges_by_mesh_edge) - 1):
+        assert res.mesh_edge_of(res.edges_by_mesh_edge[e].Reversed()) == e
+    assert res.face_index_of(res.faces[5]) == 5
+    for c, e in zip(res.crease_edges, res.crease_mesh_edges):
+        assert res.mesh_edge_of(c.edge) == e
+    with pytest.raises(KeyError):
+        res.mesh_edge_of(build_shell(nets.creased_random()).edges_by_mesh_edge[0])
