@@ -276,7 +276,7 @@ def sphere_shells(sphere_radius=75.0, ridge_height=60.0, sail_length=24.0, sails
               "crease_angles_rad": [phi for _, phi in jang],
               "sphere_centres_x": [a_.cz for a_ in arcs]}
     return DesignResult(NetSpec(mesh, frame, creases, "m"), claims, _arc_distance(arcs, face_arc, basis, np.zeros(3)),
-                        panels=(3, 3))
+                        panels=(2, 2))
 
 
 def _pointed_arch(span, crease):

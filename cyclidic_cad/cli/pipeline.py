@@ -327,6 +327,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     os.makedirs(out_dir, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix=f".{name}.", suffix=".part", dir=out_dir)
     written = []
+    checker = None
     try:
         def path(ext):
             return os.path.join(tmp, f"{name}.{ext}")
@@ -339,9 +340,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                 with T("step"), status("writing STEP", progress_stream):
                     export_step(path("step"), model, unit=out_unit, name=name)
                 written.append("step")
-                if opts.check_step:
-                    with T("step_check"), status("re-reading STEP", progress_stream):
-                        report["step_valid"], report["step_faces"] = _check_step(path("step"), out_unit, model)
+                if opts.check_step:  # re-read in a second process while the other files are written
+                    checker = _StepCheck(path("step"), _count_faces(model.compound()))
                 report["step_bytes"] = os.path.getsize(path("step"))
             if "brep" in fmts:
                 from ..occ import export_brep
@@ -372,6 +372,10 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                              beams=bool(fab is not None and fab.beams is not None),
                              members=True, size=opts.png_size)
             written.append("png")
+        if checker is not None:
+            with T("step_check"), status("re-reading STEP", progress_stream):
+                report["step_valid"], report["step_faces"] = checker.result()
+            checker = None
         report["files"] = [f"{name}.{e}" for e in written] + [f"{name}.report.json"]
         report["timings_s"] = {**src.timings, **T.t, "total": time.perf_counter() - t_all
                                + sum(src.timings.values())}
@@ -384,6 +388,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             os.chmod(path(e), 0o666 & ~umask)  # temporary files are private; the results are not
             os.replace(path(e), os.path.join(out_dir, f"{name}.{e}"))
     except BaseException:
+        if checker is not None:
+            checker.kill()
         shutil.rmtree(tmp, ignore_errors=True)
         if created:
             try:
@@ -427,19 +433,28 @@ def _occ_model(net, fab, name, T, report, stream):
     return Model(name, groups)
 
 
-def _check_step(path, unit, model):
-    """Re-import with ``STEPControl_Reader``: valid shape and the same number of faces."""
-    from OCP.BRepCheck import BRepCheck_Analyzer
-    from OCP.IFSelect import IFSelect_RetDone
-    from OCP.STEPControl import STEPControl_Reader
-    r = STEPControl_Reader()
-    if r.ReadFile(path) != IFSelect_RetDone:
-        return False, 0
-    r.TransferRoots()
-    shape = r.OneShape()
-    n = _count_faces(shape)
-    expected = _count_faces(model.compound())
-    return bool(BRepCheck_Analyzer(shape).IsValid() and n == expected), n
+class _StepCheck:
+    """:mod:`cyclidic_cad.cli.stepcheck` on a file, in a child process."""
+
+    def __init__(self, path, expected_faces: int):
+        import subprocess
+        import sys
+        self.expected = int(expected_faces)
+        self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", path],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+
+    def result(self):
+        out, err = self.proc.communicate()
+        if self.proc.returncode != 0:
+            raise RuntimeError(f"re-reading the STEP file failed: {err.strip().splitlines()[-1] if err.strip() else ''}")
+        res = json.loads(out.strip().splitlines()[-1])
+        return bool(res["read"] and res["valid"] and res["faces"] == self.expected), int(res["faces"])
+
+    def kill(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
 
 
 def _jsonable(x):
