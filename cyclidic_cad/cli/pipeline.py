@@ -426,9 +426,11 @@ def _occ_model(net, fab, name, T, report, stream):
                     shapes.append(fn(obj, i))
                     bar.advance()
                 groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names)))
-        with T("solid_check"):
+        with T("solid_check"), Progress("checking", total, stream=stream) as bar:
             for g in groups[len(shell.groups()):]:
-                invalid += sum(not S.is_valid(s) for s in g.shapes)
+                for s in g.shapes:
+                    invalid += not S.is_valid(s)
+                    bar.advance()
         report["invalid_solids"] = int(invalid)
     return Model(name, groups)
 
