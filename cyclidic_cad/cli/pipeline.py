@@ -297,6 +297,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         report["frame"] = frame_info
     if src.notes:
         report.update(src.notes)
+    if src.design is not None:
+        report["design_claims"] = src.design.claims
     panels = opts.panels
     if panels is None:
         panels = (src.design.panels if src.design is not None else 2, None)

@@ -75,6 +75,16 @@ def test_json_source_with_and_without_frame(tmp_path, four_patch):
     assert rep["max_g1_error_rad"] < 1e-9 and abs(abs(rep["crease_angles_rad"][0]) - math.radians(30)) < 1e-9
 
 
+def test_fair_replaces_the_templates_frame(tmp_path):
+    status, _, err = run("build", "four_patch_crease", "--fair", "--out", tmp_path, "--panels", "none",
+                         "--format", "png")
+    assert status == 0, err
+    rep = report(tmp_path, "four_patch_crease")
+    assert rep["frame"]["frame"] == "fair" and rep["frame"]["energy_after"] <= rep["frame"]["energy_before"] + 1e-12
+    assert rep["max_g1_error_rad"] < 1e-9
+    assert abs(abs(rep["crease_angles_rad"][0]) - math.radians(30)) < 1e-9
+
+
 def test_obj_source_is_circularized(tmp_path):
     mesh = primitives.torus(R=4, r=1.5, nu=4, nv=3, u_range=(0, 1.2), v_range=(0, 1.2))
     rng = np.random.default_rng(1)

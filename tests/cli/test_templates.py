@@ -138,3 +138,29 @@ def test_unit_mm_scales_and_states_the_unit(tmp_path):
     from cyclidic_cad.occ import read_step
     back = read_step(str(tmp_path / "sphere_shells.step"), unit="mm")
     assert len(back.faces()) == rep["patches"]
+
+
+def test_marignane_span_and_rise_measured_in_the_step_file(tmp_path):
+    """The valley creases read back from the STEP file span 101.5 m and rise 20 m."""
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    from cyclidic_cad.occ import read_step
+    out = _build(tmp_path, "marignane_hangar")
+    back = read_step(str(out / "marignane_hangar.step"))
+    assert {"surface", "creases", "panels", "beams", "members"} <= set(back.groups)
+    pts = []
+    for _, shape in back.groups["creases"]:
+        ex = TopExp_Explorer(shape, TopAbs_EDGE)
+        while ex.More():
+            c = BRepAdaptor_Curve(TopoDS.Edge_s(ex.Current()))
+            for u in np.linspace(c.FirstParameter(), c.LastParameter(), 21):
+                p = c.Value(u)
+                pts.append((p.X(), p.Y(), p.Z()))
+            ex.Next()
+    P = np.array(pts)
+    assert len(back.groups["creases"]) == 2  # 3 shells: 2 valleys
+    assert P[:, 0].max() - P[:, 0].min() == pytest.approx(101.5, abs=1e-6)
+    assert P[:, 2].min() == pytest.approx(0.0, abs=1e-6) and P[:, 2].max() == pytest.approx(20.0, abs=1e-6)
