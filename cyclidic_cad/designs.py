@@ -300,8 +300,9 @@ def creased_vault(span=16.0, crease_deg=30.0, sweep_deg=70.0, inner_radius=30.0,
     phi = math.radians(crease_deg)
     if not 0 < phi < math.radians(120):
         raise CyclidicInputError("crease_deg must be in (0, 120)", parameter="crease_deg")
-    if not inner_radius > span / 2 and outer_radius > span / 2:
-        raise CyclidicInputError("the rolling radii must exceed half the span", parameter="inner_radius")
+    for key, val in (("inner_radius", inner_radius), ("outer_radius", outer_radius)):
+        if not val > span / 2:
+            raise CyclidicInputError(f"{key} must exceed half the span ({span / 2:g})", parameter=key)
     e, rho, h = _pointed_arch(span, phi)
     # left half: centre (+e, 0), from (-span/2, 0) up to the crown; right half mirrored
     aL0, aL1 = math.pi, math.atan2(h, -e)

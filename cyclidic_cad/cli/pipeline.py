@@ -325,6 +325,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                        "max_node_torsion_rad": 0.0, "max_offset_error": 0.0})
     fmts = tuple(opts.formats)
     out_dir = os.path.abspath(opts.out)
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise CyclidicInputError(f"--out {opts.out}: exists and is not a directory", parameter="out")
     created = not os.path.exists(out_dir)
     os.makedirs(out_dir, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix=f".{name}.", suffix=".part", dir=out_dir)

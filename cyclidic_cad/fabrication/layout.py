@@ -17,7 +17,7 @@ Parameters
 Neighbours parametrise their shared arc at different speeds (their rational parametrisations
 differ by the Möbius map of :meth:`~cyclidic_cad.patches.PatchSet.shared_edge_ratio`), and the
 iso-line ``u = t`` of a patch reaches its opposite side at the same ``t``.  So the parameters are
-chosen once per strip (equal arc angles on the boundary arc of the strip's middle face) and
+chosen once per strip (equal arc angles on the strip's longest boundary arc) and
 carried face to face with the exact reparametrisation.  On a strip that closes on itself the
 carried parameters must come back to the ones it started from; if they do not (to
 ``tol.circularity``), no watertight curvature-line layout with more than one panel across that
@@ -385,9 +385,16 @@ def _propagate(net, strip_of_edge, counts, tol):
         if len(seen) != len(mem):
             raise PanelLayoutError(f"strip {s} is not a simple chain of faces (it branches); the mesh is not a "
                                    "quad grid along it", face=mem[0][0])
-        # reference: the middle face, equal arc angles on its side d
-        fr, dr = chain[len(chain) // 2]
-        P[fr][dr] = arc_angle_parameters(ew[fr, dr], n)
+        # reference: the longest boundary arc across the strip (where the panels are largest),
+        # cut into equal arc angles; everything else follows from it
+        quads = mesh.quads
+        best, fr, dr, sr = -1.0, None, None, None
+        for f, d in chain:
+            for side in (d, d + 2):
+                L = float(np.linalg.norm(quads[f, (side + 1) % 4] - quads[f, side]))
+                if L > best * (1 + 1e-12):
+                    best, fr, dr, sr = L, f, d, side
+        P[fr][dr] = _dir_params(arc_angle_parameters(ew[fr, sr], n), sr)
         # carry both ways
         for direction in (dr, dr + 2):
             f, d, side = fr, dr, direction

@@ -216,6 +216,13 @@ def test_bad_options(tmp_path, extra, word):
     assert word in err
 
 
+def test_out_must_be_a_directory(tmp_path):
+    (tmp_path / "afile").write_text("x")
+    status, _, err = run("build", "four_patch_crease", "--out", tmp_path / "afile", "--panels", "none")
+    assert status == 2 and "not a directory" in err
+    assert (tmp_path / "afile").read_text() == "x"
+
+
 def test_set_on_a_file_is_refused(tmp_path, four_patch):
     err = _bad(tmp_path, _write(tmp_path / "n.json", four_patch), "--set", "span=3")
     assert "--set applies to templates only" in err

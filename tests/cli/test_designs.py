@@ -115,7 +115,8 @@ def test_creased_vault_single_crease_along_the_crown():
 @pytest.mark.parametrize("name,key,value", [
     ("marignane_hangar", "rise", "60"), ("marignane_hangar", "faces_along", "5"), ("peanut", "thickness", "4"),
     ("sphere_shells", "sail_length", "80"), ("four_patch_crease", "nope", "1"), ("peanut", "power", "abc"),
-    ("creased_vault", "crease_deg", "nan"), ("sphere_shells", "sails", "0")])
+    ("creased_vault", "crease_deg", "nan"), ("sphere_shells", "sails", "0"), ("creased_vault", "outer_radius", "7"),
+    ("creased_vault", "inner_radius", "2")])
 def test_bad_parameters_name_the_parameter(name, key, value):
     with pytest.raises(CyclidicInputError) as exc:
         designs.build(name, **{key: value})
