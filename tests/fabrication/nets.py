@@ -1,7 +1,7 @@
 """Test nets for the fabrication layer and independent geometric truths (first principles)."""
 import numpy as np
 
-from cyclidic_cad import CyclidicNet, Crease, Frame, primitives
+from cyclidic_cad import CyclidicNet, Crease, Frame, natural_frame, primitives
 from cyclidic_cad.mobius import invert_net
 
 R, r = 3.0, 1.0
@@ -33,11 +33,16 @@ def nets():
     plain = random_frame_net()
     creased = random_frame_net(creases=[Crease(crease_line(2), CREASE_ANGLE)])
     closed = CyclidicNet.natural(primitives.torus(R=R, r=r, nu=8, nv=6))
+    # a closed net on the torus grid with another seed frame: a general cyclidic net, not the torus
+    seed = natural_frame(closed.mesh, 0)
+    n = np.array(seed.normal) + 0.2 * np.random.default_rng(4).normal(size=3)
+    closed_random = CyclidicNet(closed.mesh, Frame(0, seed.vertex, n))
     natural_open = CyclidicNet.natural(torus_patch_mesh())
     return {
         "open": plain,
         "crease": creased,
         "closed": closed,
+        "closed_random": closed_random,
         "torus_open": natural_open,
         "inverted": invert_net(plain, INV_CENTRE, INV_K),
         "inverted_crease": invert_net(creased, INV_CENTRE, INV_K),

@@ -155,6 +155,6 @@ def test_closed_strip_that_does_not_close_is_refused(monkeypatch):
 
 
 def test_closed_strips_come_back():
-    for name in ("closed", "inverted_closed"):
+    for name in ("closed", "closed_random", "inverted_closed"):
         lay = panel_layout(NETS[name], counts=4)
         assert lay.closure_error < 1e-12

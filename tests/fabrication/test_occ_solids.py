@@ -22,7 +22,7 @@ SPEC = FabricationSpec(counts=(2, 2), joint_gap=0.003, beam_height=0.06, beam_wi
                        member_height=0.06, nodes="net")
 
 
-@pytest.fixture(scope="module", params=["open", "crease", "closed", "inverted_crease", "inverted_closed", "cylinder"])
+@pytest.fixture(scope="module", params=["open", "crease", "closed", "closed_random", "inverted_crease", "inverted_closed", "cylinder"])
 def built(request):
     m = fabricate(NETS[request.param], SPEC)
     return m, S.planar_solids(m.panels), S.planar_solids(m.beams), S.member_solids(m.members), S.node_solids(m.nodes)
@@ -129,3 +129,31 @@ def test_step_with_surface_and_assemblies(tmp_path):
     bdi = pytest.importorskip("cyclidic_cad.integrations.build123d")
     comp = bdi.compound(model)
     assert "members" in [c.label for c in comp.children]
+
+
+@pytest.mark.parametrize("name", ["closed_random", "inverted_crease"])
+def test_mitred_beams_meet_without_overlap(name):
+    """At every node of a few interior vertices the mitred beams touch but do not overlap
+    (OCCT Boolean common of every pair has no volume); square-cut beams do overlap."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
+    from cyclidic_cad.fabrication import panel_layout
+    lay = panel_layout(NETS[name], counts=2)
+    spec = dict(beam_height=0.05, beam_width=0.02, panels=False)
+    mit = fabricate(lay, FabricationSpec(**spec))
+    sq = fabricate(lay, FabricationSpec(beam_joint="square", **spec))
+    E = lay.mesh.edges[mit.beam_edges]
+    inner = np.setdiff1d(np.arange(lay.mesh.n_vertices), lay.mesh.boundary_vertices)
+    checked = overlapped = 0
+    for v in inner[:: max(1, len(inner) // 4)][:4]:
+        at = np.nonzero((E[:, 0] == v) | (E[:, 1] == v))[0]
+        for fm, expect_zero in ((mit, True), (sq, False)):
+            shapes = [S.planar_solid(fm.beams, b) for b in at]
+            vols = [S.volume(BRepAlgoAPI_Common(shapes[i], shapes[j]).Shape())
+                    for i in range(len(at)) for j in range(i + 1, len(at))]
+            ref = min(fm.beams.data["volume"][at])
+            if expect_zero:
+                assert max(vols) < 1e-9 * ref
+                checked += 1
+            else:
+                overlapped += max(vols) > 1e-3 * ref
+    assert checked >= 3 and overlapped >= 1
