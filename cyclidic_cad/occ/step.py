@@ -79,7 +79,8 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         header = APIHeaderSection_MakeHeader(writer.ChangeWriter().Model())
         header.SetName(TCollection_HAsciiString(os.path.basename(os.fspath(path))))
         header.SetOriginatingSystem(TCollection_HAsciiString(ORIGINATING_SYSTEM))
-        header.SetPreprocessorVersion(TCollection_HAsciiString(ORIGINATING_SYSTEM + " / OCCT"))
+        header.SetPreprocessorVersion(TCollection_HAsciiString(ORIGINATING_SYSTEM + " / Open CASCADE"))
+        header.SetAuthorisation(TCollection_HAsciiString(organization))
         header.SetAuthorValue(1, TCollection_HAsciiString(author))
         header.SetOrganizationValue(1, TCollection_HAsciiString(organization))
         header.SetDescriptionValue(1, TCollection_HAsciiString(
