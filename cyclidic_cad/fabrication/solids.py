@@ -284,8 +284,10 @@ class MemberSet:
     ``angle (k,)`` radians (right-hand rule).  A straight boundary arc (``angle == 0``) gives a
     prism: the profile extruded by ``extrusion (k, 3)``.
 
-    ``eps``: the relative tolerance that decided plane / cylinder / cone.  ``centre_line (k, 2, 3)``: the bottom and top centre of the profile (on the node axis at
-    the member's start).  ``surfaces[i]``: the six faces of member ``i`` as dicts: ``{"type": "plane", "point", "normal"}``
+    ``eps``: the relative tolerance that decided plane / cylinder / cone.
+    ``centre_line (k, 2, 3)``: the bottom and top centre of the profile (on the node axis at the
+    member's start).  ``surfaces[i]``: the six faces of member ``i`` as dicts: ``{"type":
+    "plane", "point", "normal"}``
     for the two end (meridian) planes and the revolved segments perpendicular to the axis, ``{"type":
     "cone", "location", "axis", "radius", "semi_angle"}`` (radius at ``location``, the radius
     grows as ``radius + z tan(semi_angle)`` along ``axis``) and ``{"type": "cylinder", ...}``.

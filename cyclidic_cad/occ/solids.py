@@ -49,7 +49,8 @@ from ..fabrication.solids import MemberSet, NodeSet, PlanarSolids
 from .export import Group, Model
 
 __all__ = ["planar_solid", "planar_solids", "member_solid", "member_solids", "node_solid", "node_solids",
-           "fabrication_groups", "fabrication_model", "export_fabrication_step", "is_valid", "volume", "face_types", "SURFACE_TYPES"]
+           "fabrication_groups", "fabrication_model", "export_fabrication_step", "is_valid", "volume", "face_types",
+           "SURFACE_TYPES"]
 
 SURFACE_TYPES = {GeomAbs_Plane: "plane", GeomAbs_Cylinder: "cylinder", GeomAbs_Cone: "cone",
                  GeomAbs_Sphere: "sphere", GeomAbs_Torus: "torus", GeomAbs_BezierSurface: "bezier",

@@ -22,7 +22,8 @@ SPEC = FabricationSpec(counts=(2, 2), joint_gap=0.003, beam_height=0.06, beam_wi
                        member_height=0.06, nodes="net")
 
 
-@pytest.fixture(scope="module", params=["open", "crease", "closed", "closed_random", "inverted_crease", "inverted_closed", "cylinder"])
+@pytest.fixture(scope="module", params=["open", "crease", "closed", "closed_random", "inverted_crease",
+                                        "inverted_closed", "cylinder"])
 def built(request):
     m = fabricate(NETS[request.param], SPEC)
     return m, S.planar_solids(m.panels), S.planar_solids(m.beams), S.member_solids(m.members), S.node_solids(m.nodes)

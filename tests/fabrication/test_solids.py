@@ -8,7 +8,7 @@ import pytest
 
 from cyclidic_cad.fabrication import FabricationError, FabricationSpec, fabricate, panel_layout
 
-from .nets import nets, plane_distance
+from .nets import nets
 
 NETS = nets()
 SPEC = FabricationSpec(counts=(2, 3), panel_thickness=0.02, joint_gap=0.0, beam_height=0.06, beam_width=0.015,
