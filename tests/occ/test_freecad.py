@@ -8,6 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
+from cyclidic_cad import CyclidicNet, designs
 from cyclidic_cad.occ import build_shell, export_step
 
 from . import nets
@@ -23,6 +24,14 @@ CASES = {
     "split": nets.split_net,
     "lens": lambda: nets.lens()[0],
 }
+
+
+def _design(name):
+    sp = designs.build(name).spec
+    return CyclidicNet(sp.mesh, sp.frame, sp.creases) if sp.frame is not None else CyclidicNet.natural(sp.mesh, sp.creases)
+
+
+CASES.update({f"design_{n}": (lambda n=n: _design(n)) for n in designs.names()})
 
 
 def test_freecad_opens_every_exported_step(tmp_path):
