@@ -1,16 +1,14 @@
 """cadquery and build123d objects: usable with those libraries."""
+import build123d as bd
+import cadquery as cq
 import numpy as np
 import pytest
 
+from cyclidic_cad.integrations import build123d as b3d
+from cyclidic_cad.integrations import cadquery as cqc
 from cyclidic_cad.occ import build_shell, read_step
 
 from . import nets
-
-cq = pytest.importorskip("cadquery")
-bd = pytest.importorskip("build123d")
-
-from cyclidic_cad.integrations import build123d as b3d  # noqa: E402
-from cyclidic_cad.integrations import cadquery as cqc  # noqa: E402
 
 
 def test_cadquery_objects():
