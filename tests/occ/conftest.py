@@ -1,3 +1,5 @@
-import pytest
+# The OCCT layer's tests need OCP (the only reason they may be left out).
+import importlib.util
 
-pytest.importorskip("OCP")
+if importlib.util.find_spec("OCP") is None:
+    collect_ignore_glob = ["test_*.py"]
