@@ -126,6 +126,16 @@ def test_circularize_command(tmp_path):
     assert read_obj(tmp_path / "planar.obj").planarity_residuals().max() < 1e-9
 
 
+def test_circularize_that_does_not_converge_names_the_face(tmp_path):
+    mesh = primitives.sphere(radius=3, nu=5, nv=3, u_range=(0, 2), latitude_range=(-0.5, 0.7))
+    rng = np.random.default_rng(3)
+    write_obj(mesh.with_vertices(mesh.vertices + 0.3 * rng.standard_normal(mesh.vertices.shape)),
+              tmp_path / "in.obj")
+    status, out, err = run("circularize", tmp_path / "in.obj", tmp_path / "out.obj", "--max-iter", "1")
+    assert status == 2 and "face" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out.obj").exists()
+
+
 def test_freecad_install_into_a_given_folder(tmp_path):
     status, out, err = run("freecad-install", "--mod-dir", tmp_path)
     assert status == 0, err
