@@ -164,3 +164,15 @@ def test_marignane_span_and_rise_measured_in_the_step_file(tmp_path):
     assert len(back.groups["creases"]) == 2  # 3 shells: 2 valleys
     assert P[:, 0].max() - P[:, 0].min() == pytest.approx(101.5, abs=1e-6)
     assert P[:, 2].min() == pytest.approx(0.0, abs=1e-6) and P[:, 2].max() == pytest.approx(20.0, abs=1e-6)
+
+
+def test_other_formats_and_name(tmp_path):
+    status, _, err = run("build", "four_patch_crease", "--out", tmp_path, "--name", "fig6", "--panels", "1",
+                         "--format", "brep,glb,stl", "--beams", "boundaries", "--nodes", "net")
+    assert status == 0, err
+    assert listing(tmp_path) == ["fig6.brep", "fig6.glb", "fig6.report.json", "fig6.stl"]
+    assert (tmp_path / "fig6.glb").read_bytes()[:4] == b"glTF"
+    assert (tmp_path / "fig6.brep").read_text(errors="replace").startswith("DBRep_DrawableShape")
+    assert (tmp_path / "fig6.stl").stat().st_size > 1000
+    rep = report(tmp_path, "fig6")
+    assert rep["step_valid"] is None and rep["nodes"] == 9 and rep["beams"] == 12
