@@ -304,6 +304,11 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
     Ct = sp.csr_matrix(((closeness * np.sqrt(tangential) * sq[:, None, None] * P_t).reshape(-1),
                         (np.repeat(cols_v, 3), np.tile(np.arange(3), 3 * n) + np.repeat(np.arange(n) * 3, 9))),
                        shape=(3 * n, 3 * n))
+    # damping of each unknown follows the vertex weights, so that the final projection steps
+    # (when the soft terms have faded) also move the heavy vertices least
+    med = float(np.median(wv[~fixed_mask])) if np.any(~fixed_mask) else 0.0
+    wrel = wv / med if med > 0 else np.ones(n)
+    damp = np.asarray(T.multiply(T).T @ np.repeat(np.maximum(wrel, 1e-3), 3)).ravel()
     Lf = fairness_operator(mesh, rings)
     F = fairness * sp.kron(Lf, sp.identity(3), format="csr")
     K = sp.vstack([Cn, Ct, F]).tocsr()
@@ -389,7 +394,7 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
             reuse = (fact_state is not None and 0.05 <= lm.lam / fact_state[0] <= 20.0
                      and abs(sc * sc - fact_state[1] ** 2) <= 10.0 * lm.lam)
             nf = solver.factorizations
-            dz, da = solver.step(Jx, Ja, rc, Q, gq, lm.lam, reuse=reuse, Qp=Qp)
+            dz, da = solver.step(Jx, Ja, rc, Q, gq, lm.lam, reuse=reuse, Qp=Qp, damp=damp)
             if solver.factorizations != nf:
                 fact_state = (lm.lam, sc)
         except RuntimeError:  # singular factorisation: damp harder
@@ -437,11 +442,11 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         stop_reason = f"the iteration budget ({max_iter}) ran out"
 
     # ---------------------------------------------------------------- report
-    Xout = X * L + centre
-    Xout[unused] = mesh.vertices[unused]
+    Xout = mesh.vertices + (X - X0) * L      # exact for vertices that did not move
     out = mesh.with_vertices(Xout)
     disp = np.linalg.norm(Xout - mesh.vertices, axis=1)
-    fr = np.where(np.isfinite(fr), fr, np.inf)
+    if it > 0:   # report what the returned mesh has, in its own coordinates
+        fr, vr, ok = measure(Xout)
     bad_f = np.nonzero(~(fr <= target))[0]
     worst_f = bad_f[np.argsort(-fr[bad_f], kind="stable")][:20]
     bad_v = np.nonzero(vr > angle_target)[0] if len(cverts) else np.zeros(0, dtype=np.int64)

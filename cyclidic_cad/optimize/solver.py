@@ -94,10 +94,11 @@ class SchurSolver:
         self.factorizations = 0
         self.pcg_iterations = 0
 
-    def step(self, Jx, Ja, r, Q, gq, lam, reuse=True, Qp=None):
+    def step(self, Jx, Ja, r, Q, gq, lam, reuse=True, Qp=None, damp=None):
         """One solve; ``reuse=False`` forces a fresh factorisation.  ``Qp``: an SPD majorant of
         ``Q`` with no entries outside the pattern of ``Jx^T Jx``; the factorised matrix uses it
-        (less fill), conjugate gradients then solve the exact system with it as preconditioner."""
+        (less fill), conjugate gradients then solve the exact system with it as preconditioner.
+        ``damp: (N,)``: per-unknown factor on the damping of the vertex unknowns (default 1)."""
         m, s = self.m, self.s
         N = Jx.shape[1]
         JaT = Ja.T.tocsr()
@@ -113,7 +114,7 @@ class SchurSolver:
         Hxx = JxT @ Jx
         if Q is not None:
             Hxx = Hxx + Q
-        Hxx = Hxx + lam * sp.identity(N, format="csr")
+        Hxx = Hxx + (lam * sp.identity(N, format="csr") if damp is None else sp.diags(lam * damp, format="csr"))
         HB = (Hxa @ B).tocsr()
         S = (Hxx - HB @ Hxa.T).tocsc()
         gx = -(JxT @ r)
