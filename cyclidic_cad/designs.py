@@ -58,13 +58,15 @@ class DesignResult:
     design promises (``span``, ``rise``, ``crease_angles_rad`` ...); ``surface_distance``: when
     the faces lie on known exact surfaces, a function ``(points (k, ..., 3), faces (k,)) ->
     distances (k, ...)`` from each point to its face's surface (None otherwise); ``panels``:
-    suggested panel counts per patch ``(nu, nv)``.
+    suggested panel counts per patch ``(nu, nv)``; ``view``: camera for pictures
+    (``azimuth``, ``elevation`` in degrees, see :mod:`cyclidic_cad.render`).
     """
 
     spec: NetSpec
     claims: dict = field(default_factory=dict)
     surface_distance: object = None
     panels: tuple = (4, 4)
+    view: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -244,7 +246,7 @@ def marignane_hangar(span=101.5, rise=20.0, shells=6, shell_width=10.0, wave_dep
               "crease_angles_rad": [phi for _, phi in jang],
               "tori": [(a.cr, a.rho) for a in arcs]}
     return DesignResult(NetSpec(mesh, frame, creases, "m"), claims, _arc_distance(arcs, face_arc, basis, origin),
-                        panels=(3, 2))
+                        panels=(3, 2), view={"azimuth": -30.0, "elevation": 15.0})
 
 
 def sphere_shells(sphere_radius=75.0, ridge_height=60.0, sail_length=24.0, sails=3, faces_per_half=3,

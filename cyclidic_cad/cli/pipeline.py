@@ -374,7 +374,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             with T("png"), status("rendering", progress_stream):
                 render_model(net, path("png"), layout=fab.layout if fab is not None else None,
                              beams=bool(fab is not None and fab.beams is not None),
-                             members=True, size=opts.png_size)
+                             members=True, size=opts.png_size,
+                             **(src.design.view if src.design is not None else {}))
             written.append("png")
         if checker is not None:
             with T("step_check"), status("re-reading STEP", progress_stream):
