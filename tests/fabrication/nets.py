@@ -47,6 +47,8 @@ def nets():
         "inverted": invert_net(plain, INV_CENTRE, INV_K),
         "inverted_crease": invert_net(creased, INV_CENTRE, INV_K),
         "inverted_closed": invert_net(closed, np.array([0.5, 0.3, 4.0]), 7.0),
+        # a frame whose patches need knot insertion for positive weights (PatchSet.spans > 1)
+        "split_weights": random_frame_net(seed=4),
         "cylinder": CyclidicNet.natural(primitives.cylinder(radius=2.0, height=1.5, nu=6, nv=2, u_range=(0, 2.5))),
     }
 

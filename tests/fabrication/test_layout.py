@@ -158,3 +158,9 @@ def test_closed_strips_come_back():
     for name in ("closed", "closed_random", "inverted_closed"):
         lay = panel_layout(NETS[name], counts=4)
         assert lay.closure_error < 1e-12
+
+
+def test_net_with_split_patches_is_covered():
+    """One test net has patches whose Bezier weights are not all positive (represented with
+    more spans); the layout evaluates the same rational surface there."""
+    assert (NETS["split_weights"].patches.spans > 1).any()
