@@ -147,15 +147,12 @@ def as_model(obj, name: str | None = None) -> Model:
 @contextlib.contextmanager
 def atomic_path(path, suffix: str | None = None):
     """:func:`cyclidic_cad.atomic.atomic_path` (temporary file beside ``path``, renamed into
-    place on success) that also refuses an empty result and gives the file the permissions
-    a plain ``open`` would (``0o666`` less the umask) rather than ``mkstemp``'s ``0o600``."""
+    place on success, usual permissions) that also refuses an empty result: OCCT writers can
+    report success and write nothing."""
     with _core_atomic_path(path, suffix) as tmp:
         yield tmp
         if not os.path.exists(tmp) or os.path.getsize(tmp) == 0:
             raise OSError(f"nothing was written for {os.fspath(path)}")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
 
 
 @contextlib.contextmanager
