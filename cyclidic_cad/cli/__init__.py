@@ -86,6 +86,8 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--beam-height", type=float, default=0.10, metavar="M", help="beam and member height in metres (default: 0.1)")
     b.add_argument("--beam-width", type=float, default=0.04, metavar="M", help="beam and member width in metres (default: 0.04)")
     b.add_argument("--png-size", default="960x640", metavar="WxH", help="size of the picture (default: 960x640)")
+    b.add_argument("--view", default=None, metavar="AZ,EL",
+                   help="camera azimuth and elevation of the picture in degrees (default: the template's, or -55,28)")
     b.add_argument("--no-step-check", dest="check_step", action="store_false",
                    help="do not re-import the STEP file to check it")
     b.add_argument("--quiet", "-q", action="store_true", help="print nothing on success")
@@ -170,7 +172,17 @@ def cmd_build(args, out):
     except ValueError:
         raise CyclidicInputError(f"--png-size must be WxH (16..8000 pixels), got {args.png_size!r}",
                                  parameter="png-size") from None
-    opts = BuildOptions(out=args.out, png_size=(w, h), name=args.name, unit=args.unit, panels=parse_panels(args.panels),
+    view = None
+    if args.view is not None:
+        try:
+            az, el = (float(x) for x in args.view.split(","))
+            if not (math.isfinite(az) and -90.0 <= el <= 90.0):
+                raise ValueError
+        except ValueError:
+            raise CyclidicInputError(f"--view must be AZ,EL in degrees (-90 <= EL <= 90), got {args.view!r}",
+                                     parameter="view") from None
+        view = {"azimuth": az, "elevation": el}
+    opts = BuildOptions(out=args.out, png_size=(w, h), view=view, name=args.name, unit=args.unit, panels=parse_panels(args.panels),
                         beams=args.beams, members=args.members, nodes=args.nodes, fair=args.fair,
                         formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
                         beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step)

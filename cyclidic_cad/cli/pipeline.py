@@ -212,6 +212,7 @@ class BuildOptions:
     beam_height: float = 0.10
     beam_width: float = 0.04
     png_size: tuple = (960, 640)
+    view: dict | None = None               # {"azimuth": deg, "elevation": deg}; None: the design's
     check_step: bool = True
     tol: Tolerance = DEFAULT_TOLERANCE
 
@@ -375,7 +376,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                 render_model(net, path("png"), layout=fab.layout if fab is not None else None,
                              beams=bool(fab is not None and fab.beams is not None),
                              members=True, size=opts.png_size,
-                             **(src.design.view if src.design is not None else {}))
+                             **(opts.view if opts.view is not None
+                                else src.design.view if src.design is not None else {}))
             written.append("png")
         if checker is not None:
             with T("step_check"), status("re-reading STEP", progress_stream):

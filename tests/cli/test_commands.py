@@ -220,7 +220,8 @@ def test_malformed_json(tmp_path):
 @pytest.mark.parametrize("extra,word", [
     (["--set", "nope=1"], "nope"), (["--set", "span=wide"], "span"), (["--set", "rise=80"], "rise"),
     (["--panels", "3y"], "--panels"), (["--format", "step,dwg"], "dwg"), (["--beam-height", "-1"], "beam-height"),
-    (["--unit", "ft"], "--unit"), (["--set", "novalue"], "NAME=VALUE")])
+    (["--unit", "ft"], "--unit"), (["--set", "novalue"], "NAME=VALUE"), (["--view", "10"], "--view"),
+    (["--png-size", "10x10"], "--png-size")])
 def test_bad_options(tmp_path, extra, word):
     err = _bad(tmp_path, "marignane_hangar", *extra)
     assert word in err
@@ -251,6 +252,17 @@ def test_internal_error_leaves_nothing(tmp_path, monkeypatch):
     status, _, err = run("build", "four_patch_crease", "--out", out, "--panels", "1")
     assert status == 1 and "internal error" in err and "renderer exploded" in err
     assert listing(out) == ["keep.txt"]
+
+
+def test_view_changes_the_picture(tmp_path):
+    from .helpers import image_stats
+    pics = []
+    for view in ("-55,28", "0,89"):
+        status, _, err = run("build", "four_patch_crease", "--out", tmp_path / view, "--panels", "none",
+                             "--format", "png", f"--view={view}")
+        assert status == 0, err
+        pics.append((tmp_path / view / "four_patch_crease.png").read_bytes())
+    assert pics[0] != pics[1]
 
 
 def test_rebuild_replaces_files(tmp_path):
