@@ -11,7 +11,7 @@ than faces) that starts and ends on its two boundary edges.
 >>> g = np.stack(np.meshgrid(np.arange(3.0), np.arange(3.0), [0.0], indexing="ij"), -1)[:, :, 0]
 >>> m = QuadMesh.from_grid(g)
 >>> rings = vertex_rings(m)
->>> sorted(rings.ring[4]), rings.closed[4], rings.closed[1]
+>>> sorted(rings.ring[4]), bool(rings.closed[4]), bool(rings.closed[1])
 ([1, 3, 5, 7], True, False)
 """
 from __future__ import annotations
