@@ -9,11 +9,8 @@ is passed to show_object).  The same design from the command line, with any para
 
     cyclidic-cad build four_patch_crease --set crease_deg=30.0
 """
-import cadquery as cq
-
 from cyclidic_cad import CyclidicNet, designs
 from cyclidic_cad.integrations import cadquery as cqc
-from cyclidic_cad.occ import build_shell
 
 crease_deg = 30.0  # crease angle (deg; positive = ridge)
 R = 4.0  # torus major radius
@@ -27,22 +24,9 @@ design = designs.build("four_patch_crease", crease_deg=crease_deg,
                        r=r,
                        u_extent=u_extent,
                        v_extent=v_extent)
-spec = design.spec
-net = CyclidicNet(spec.mesh, spec.frame, spec.creases)
-netshape = build_shell(net)
-surface = cqc.shell(netshape)
-creases = [edge for edge, _, _ in cqc.crease_edges(netshape)]
+net = CyclidicNet(design.spec.mesh, design.spec.frame, design.spec.creases)
 
-if "show_object" not in globals():  # run as a plain script: describe instead of showing
-    def show_object(obj, name=None, options=None):
-        print(f"{name}: {type(obj).__name__} valid={obj.isValid()}")
-
-show_object(surface, name="surface", options={"color": (200, 200, 196)})
-if creases:
-    show_object(cq.Compound.makeCompound(creases), name="creases", options={"color": (214, 40, 28)})
-if panels:
-    from cyclidic_cad.fabrication import FabricationSpec, fabricate
-    from cyclidic_cad.occ.solids import planar_solids
-    fab = fabricate(net, FabricationSpec(counts=panels, beams="none"))
-    show_object(cq.Compound.makeCompound([cq.Solid(s) for s in planar_solids(fab.panels)]), name="panels",
-                options={"color": (140, 190, 230), "alpha": 0.2})
+if "show_object" not in globals():  # run as a plain script: print instead of showing
+    show_object = cqc.print_object
+for obj, name, options in cqc.preview(net, panels=panels):
+    show_object(obj, name=name, options=options)

@@ -24,7 +24,7 @@ from ..occ.export import Model, as_model
 from ..occ.shells import NetShape, build_shell
 
 __all__ = ["to_netshape", "shape", "shell", "solid", "crease_edges", "assembly", "CreaseSelector", "register",
-           "cyclidic_net"]
+           "cyclidic_net", "preview", "print_object"]
 
 
 def to_netshape(obj, creases=(), **kwargs) -> NetShape:
@@ -128,3 +128,27 @@ def register(name: str = "cyclidicNet") -> None:
 
 
 register()
+
+
+def preview(net, panels: int = 0) -> list:
+    """What a CQ-editor script shows of a net: ``[(object, name, options), ...]`` with the
+    surface (a ``cq.Shell``, or ``cq.Solid`` for a closed net), the crease edges as one compound
+    and, with ``panels > 0``, that many curvature-line panels per patch each way as solids.
+    Each entry goes to ``show_object(obj, name=name, options=options)``."""
+    netshape = build_shell(net)
+    out = [(shell(netshape), "surface", {"color": (200, 200, 196)})]
+    creases = [edge for edge, _, _ in crease_edges(netshape)]
+    if creases:
+        out.append((cq.Compound.makeCompound(creases), "creases", {"color": (214, 40, 28)}))
+    if panels:
+        from ..fabrication import FabricationSpec, fabricate
+        from ..occ.solids import planar_solids
+        fab = fabricate(net, FabricationSpec(counts=panels, beams="none"))
+        out.append((cq.Compound.makeCompound([cq.Solid(s) for s in planar_solids(fab.panels)]), "panels",
+                    {"color": (140, 190, 230), "alpha": 0.2}))
+    return out
+
+
+def print_object(obj, name=None, options=None) -> None:
+    """A stand-in for CQ-editor's ``show_object`` when a template runs as a plain script."""
+    print(f"{name}: {type(obj).__name__} valid={obj.isValid()}")
