@@ -21,23 +21,10 @@ from OCP.GeomAbs import GeomAbs_C0
 from ..mesh import QuadMesh
 from ..net import CyclidicNet
 from ..occ.export import Model, as_model
-from ..occ.shells import NetShape, build_shell
+from ..occ.shells import NetShape, build_shell, to_netshape  # noqa: F401 (public here too)
 
 __all__ = ["to_netshape", "shape", "shell", "solid", "crease_edges", "assembly", "CreaseSelector", "register",
            "cyclidic_net", "preview", "print_object"]
-
-
-def to_netshape(obj, creases=(), **kwargs) -> NetShape:
-    """A :class:`NetShape` from a ``NetShape`` (returned as is), a :class:`CyclidicNet` (built
-    with ``build_shell(net, **kwargs)``) or a circular :class:`QuadMesh` (its natural net,
-    :meth:`CyclidicNet.natural`, with ``creases``)."""
-    if isinstance(obj, NetShape):
-        return obj
-    if isinstance(obj, QuadMesh):
-        obj = CyclidicNet.natural(obj, creases)
-    if isinstance(obj, CyclidicNet):
-        return build_shell(obj, **kwargs)
-    raise TypeError(f"expected a CyclidicNet, QuadMesh or NetShape, got {type(obj).__name__}")
 
 
 def shape(obj, **kwargs):

@@ -32,7 +32,7 @@ from ..net import CyclidicNet
 from ..patches import PatchSet
 from .faces import arc_curves, patch_surfaces, side_pcurve
 
-__all__ = ["build_shell", "NetShape", "CreaseEdge", "model_tolerance"]
+__all__ = ["build_shell", "NetShape", "CreaseEdge", "model_tolerance", "to_netshape"]
 
 # rho this close to 1 is 1 (it is computed from weights that agree to rounding)
 _RHO_IS_ONE = 8 * np.finfo(float).eps
@@ -334,3 +334,19 @@ def _signed_volume(patches: PatchSet, n: int = 4) -> float:
     (ux, uy, uz), (vx, vy, vz) = Pu.transpose(1, 0, 2, 3), Pv.transpose(1, 0, 2, 3)
     f = P[:, 0] * (uy * vz - uz * vy) + P[:, 1] * (uz * vx - ux * vz) + P[:, 2] * (ux * vy - uy * vx)
     return float(w @ f.sum(axis=0) @ w / 3.0)
+
+
+def to_netshape(obj, creases=(), **kwargs) -> "NetShape":
+    """A :class:`NetShape` from a ``NetShape`` (returned as is), a :class:`CyclidicNet` (built
+    with ``build_shell(net, **kwargs)``) or a circular :class:`QuadMesh` (its natural net,
+    :meth:`CyclidicNet.natural`, with ``creases``): what the cadquery and build123d functions
+    accept."""
+    from ..mesh import QuadMesh
+    from ..net import CyclidicNet
+    if isinstance(obj, NetShape):
+        return obj
+    if isinstance(obj, QuadMesh):
+        obj = CyclidicNet.natural(obj, creases)
+    if isinstance(obj, CyclidicNet):
+        return build_shell(obj, **kwargs)
+    raise TypeError(f"expected a CyclidicNet, QuadMesh or NetShape, got {type(obj).__name__}")
