@@ -17,9 +17,14 @@ Cases (all noise is Gaussian, per coordinate, in mean edge lengths, fixed seed):
 Planarity: ``planarize(target=1e-6, tangential=1)`` (closeness to the input *points*, like
 libigl's) against ``igl.planarize_quad_mesh(V, F, maxIter, threshold=1e-6)``, which stops when its
 max planarity (the same measure as ``QuadMesh.planarity_residuals``) is below the threshold.
-libigl does not reach 1e-6 within any affordable number of iterations, so we report what it
-reaches in ``maxIter`` iterations, its time, and our time to reach *that same planarity* and
-1e-6; closeness is the mean and max vertex displacement in mean edge lengths.
+libigl does not reach 1e-6 within any affordable number of iterations (its local/global
+iteration converges linearly), so we report what it reaches in ``maxIter`` iterations, its time,
+and our time to reach *that same planarity* and 1e-6; closeness is the mean and max vertex
+displacement in mean edge lengths.  libigl's displacement grows towards the planar solution's as
+it iterates, so closeness is compared only where libigl got below 1e-4 (1,024 vertices, 1000
+iterations): the target is met when we reach 1e-6 in less time than libigl took, with a mean
+displacement within 5 % of libigl's.  At 10,000 vertices libigl gets 30 iterations (about 3 s
+each): only the time to equal planarity is compared there.
 
 Each measurement runs in a fresh process so that peak memory (``ru_maxrss`` of that process,
 minus its resident size before the run) belongs to that run only.
@@ -134,7 +139,7 @@ def main(quick=False):
     # ------------------------------------------------------------ planar vs libigl
     planar = {}
     rows = []
-    plan_cases = [("patch", 32, 100)] + ([] if quick else [("patch", 101, 30)])
+    plan_cases = [("patch", 32, 100 if quick else 1000)] + ([] if quick else [("patch", 101, 30)])
     ratio_ok = []
     for kind, size, igl_iter in plan_cases:
         entry = {}
@@ -148,7 +153,15 @@ def main(quick=False):
         n = ours["vertices"]
         if have_igl:
             entry["speedup_at_equal_planarity"] = gi["time_s"] / same["time_s"]
-            ratio_ok.append(same["time_s"] <= gi["time_s"] and same["mean_disp"] <= 1.1 * gi["mean_disp"])
+            entry["speedup_ours_1e-6_vs_libigl"] = gi["time_s"] / ours["time_s"]
+            entry["closeness_ratio_ours_1e-6_vs_libigl"] = ours["mean_disp"] / gi["mean_disp"]
+            # closeness is only comparable once libigl has (nearly) converged: its displacement
+            # grows towards the planar solution's as it iterates
+            if gi["final_residual"] <= 1e-4:
+                entry["equal_closeness_comparison"] = True
+                ratio_ok.append(ours["time_s"] <= gi["time_s"] and ours["mean_disp"] <= 1.05 * gi["mean_disp"])
+            else:
+                entry["equal_closeness_comparison"] = False
             rows.append([n, f"libigl planarize_quad_mesh ({igl_iter} it)", f"{gi['time_s']:.2f}",
                          f"{gi['final_residual']:.1e}", f"{gi['mean_disp']:.4f}", f"{gi['max_disp']:.4f}"])
             rows.append([n, "ours, to libigl's planarity", f"{same['time_s']:.2f}", f"{same['final_residual']:.1e}",

@@ -179,7 +179,6 @@ def _pattern_compatible(Q, faces, n, T):
     """``Q`` with the entries outside the face-incidence pattern (vertex pairs that share no
     face, e.g. the ends of a second difference) moved onto the diagonal as absolute row sums:
     an SPD majorant of ``Q`` that adds no fill to the factorised matrix."""
-    k = np.arange(4)
     a = np.repeat(faces, 4, axis=1).reshape(-1)
     b = np.tile(faces, (1, 4)).reshape(-1)
     P = sp.csr_matrix((np.ones(len(a)), (a, b)), shape=(n, n))
@@ -190,7 +189,6 @@ def _pattern_compatible(Q, faces, n, T):
     inside = Q.multiply(Pz).tocsr()
     outside = (Q - inside).tocsr()
     comp = np.asarray(abs(outside).sum(axis=1)).ravel()
-    del k
     return (inside + sp.diags(comp)).tocsr()
 
 
@@ -285,7 +283,6 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         fixed_mask |= corner
         sliding &= ~corner
     T = _basis(n, fixed_mask, sliding, tangents)
-    N = T.shape[1]
 
     # ---------------------------------------------------------------- soft (linear) terms
     if weights is None:
@@ -414,9 +411,9 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         pred = E - float(lin_c @ lin_c + np.sum(lin_s ** 2))
         actual = E - En
         rho = actual / pred if pred > 0 else -1.0
-        history.append(dict(iteration=it, rho=rho, step=float(np.abs(dz).max()) if len(dz) else 0.0, energy=E, constraint=float(rc @ rc), lam=lm.lam, scale=sc,
-                            accepted=bool(rho > 1e-4), factorizations=solver.factorizations,
-                            pcg=solver.pcg_iterations))
+        history.append(dict(iteration=it, energy=E, constraint=float(rc @ rc), rho=rho, lam=lm.lam, scale=sc,
+                            step=float(np.abs(dz).max()) if len(dz) else 0.0, accepted=bool(rho > 1e-4),
+                            factorizations=solver.factorizations, pcg=solver.pcg_iterations))
         if rho > 1e-4 and np.isfinite(En):
             X, A = Xn, An
             lm.accept(rho)

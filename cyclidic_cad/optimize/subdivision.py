@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mesh import GridInfo, QuadMesh
+from ..mesh import QuadMesh
 from .stencils import vertex_rings
 
 __all__ = ["catmull_clark", "subdivide", "refine_and_optimize"]
@@ -87,9 +87,9 @@ def catmull_clark(mesh: QuadMesh) -> QuadMesh:
     index[2 * fi + 1, 2 * fj] = n + fe[fid, 0]
     # side 3 runs (i, j+1) -> (i, j): grid point (2i, 2j+1)
     index[2 * fi, 2 * fj + 1] = n + fe[fid, 3]
-    if not g.closed_u:   # last row of vertical-edge points: side 1 of faces in the last row... (2 rows, 2j+1)
+    if not g.closed_u:   # side 1 of the last row of faces: grid points (2 rows, 2j+1)
         index[2 * g.rows, 2 * fj[-1] + 1] = n + fe[fid[-1], 1]
-    if not g.closed_v:
+    if not g.closed_v:   # side 2 of the last column of faces: grid points (2i+1, 2 cols)
         index[2 * fi[:, -1] + 1, 2 * g.cols] = n + fe[fid[:, -1], 2]
     out = QuadMesh.from_grid(pts[index], closed_u=g.closed_u, closed_v=g.closed_v)
     return out

@@ -1,6 +1,5 @@
 """Catmull–Clark: counts, structure, exact known positions, and subdivide-then-circularize."""
 import numpy as np
-import pytest
 
 from cyclidic_cad import QuadMesh, primitives
 from cyclidic_cad.optimize import catmull_clark, refine_and_optimize, subdivide
