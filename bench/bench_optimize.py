@@ -10,7 +10,7 @@ Cases (all noise is Gaussian, per coordinate, in mean edge lengths, fixed seed):
   that lost its circularity.  32 x 32 = 1,024 and 101 x 101 = 10,201 vertices.
 * ``dome``: a height field ``z = 1 - 0.3 (x^2 + y^2) + 0.1 x y^2`` on a coarse grid refined by
   Catmull–Clark (a designer's freeform mesh that never was circular): 1,089 and 10,201 vertices.
-* ``torus``: a closed torus with 3 % noise (1,024 vertices).  Closed strips of faces make the
+* ``torus``: a closed torus with 3 % noise (1,024 and 10,000 vertices).  Closed strips of faces make the
   circularity constraints rank-deficient at the solution (one dependency per closed strip), so
   the last iterations converge linearly: it is the slow case, reported as such.
 
@@ -119,7 +119,7 @@ def main(quick=False):
         have_igl = False
 
     # ------------------------------------------------------------ circular
-    cases = [("patch", 32), ("dome", 9), ("torus", 32), ("patch", 101), ("dome", 26)]
+    cases = [("patch", 32), ("dome", 9), ("torus", 32), ("patch", 101), ("dome", 26), ("torus", 100)]
     if quick:
         cases = cases[:3]
     circ = {}

@@ -211,3 +211,15 @@ def test_bad_options_raise_input_errors(kw):
     mode = kw.pop("mode", "circular")
     with pytest.raises(CyclidicInputError):
         optimize(m, mode, **kw)
+
+
+def test_closed_mesh_with_irregular_vertices():
+    """A twice-subdivided cube: closed, with eight valence-3 vertices (umbrella fairness there)."""
+    from .test_subdivision import _cube
+    from cyclidic_cad.optimize import subdivide
+    m = subdivide(_cube(), 2)
+    assert sorted(set(m.valence.tolist())) == [3, 4]
+    res = circularize(m)
+    assert res.converged, res.message
+    assert res.mesh.circularity_residuals().max() < 1e-10
+    assert res.displacements.max() < 0.5 * m.edge_lengths().mean()
