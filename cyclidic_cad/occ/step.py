@@ -1,5 +1,12 @@
 """STEP files through XCAF: named product tree, colours, layers, unit, header; and reading back.
 
+Lean by default (measured in ``bench/bench_step.py``): no parameter curves on the edges
+(``write.surfacecurve.mode = 0``; readers rebuild them, exactly for the patch boundaries, which
+are iso-parameter lines), the layers written in one pass over the translated product tree
+instead of OCCT's per-part search (quadratic in the number of parts), and the text streamed
+to the file in chunks instead of being held in memory several times.  :func:`check_step` is
+a cheap validity check of a written file that transfers only the named groups.
+
 >>> import os, tempfile
 >>> from cyclidic_cad import primitives, CyclidicNet
 >>> from cyclidic_cad.occ import build_shell, export_step, read_step
@@ -14,6 +21,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 from dataclasses import dataclass, field
 
 from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
@@ -36,7 +44,7 @@ from OCP.XSControl import XSControl_WorkSession
 from .. import __version__
 from .export import _unit, as_model, atomic_path, make_document, quiet_messages, saved_static
 
-__all__ = ["export_step", "read_step", "StepContents", "SCHEMAS", "ORIGINATING_SYSTEM"]
+__all__ = ["export_step", "read_step", "check_step", "StepContents", "StepCheck", "SCHEMAS", "ORIGINATING_SYSTEM"]
 
 #: user-facing schema names -> OCCT ``write.step.schema`` values
 SCHEMAS = {"AP214": "AP214IS", "AP242": "AP242DIS", "AP203": "AP203"}
@@ -44,7 +52,8 @@ ORIGINATING_SYSTEM = f"cyclidic_cad {__version__}"
 
 
 def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", name: str | None = None,
-                author: str = "", organization: str = "", description: str | None = None) -> str:
+                author: str = "", organization: str = "", description: str | None = None,
+                pcurves: bool = False, _baseline: bool = False) -> str:
     """Write a STEP file through XCAF and return its path.
 
     ``model_or_groups``: a :class:`~cyclidic_cad.occ.export.Model`, a :class:`NetShape`, a list
@@ -53,6 +62,13 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
     scaling).  ``schema``: ``"AP214"`` (default) or ``"AP242"`` (``"AP203"`` also accepted).
     The header names the originating system (``cyclidic_cad <version>``), author and
     organisation.  Written atomically; OCCT's ``Interface_Static`` settings are restored.
+
+    ``pcurves=True`` also writes the parameter curve of every edge on each of its faces
+    (``SURFACE_CURVE`` / ``PCURVE``, OCCT's ``write.surfacecurve.mode = 1``): about twice the
+    file size and time.  Not needed by OCCT or FreeCAD, which rebuild them on reading (exact
+    lines in the patches' parameter squares, measured deviation ~1e-15 of the model size).
+    ``_baseline=True`` is the previous writer (pcurves, OCCT's layer pass, text buffered in
+    memory), kept for ``bench/bench_step.py``.
     """
     model = as_model(model_or_groups, name)
     occ_unit, _ = _unit(unit)
@@ -65,7 +81,7 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         "write.step.schema": occ_schema,
         "write.step.unit": occ_unit,
         "xstep.cascade.unit": occ_unit,
-        "write.surfacecurve.mode": 1,
+        "write.surfacecurve.mode": 1 if (pcurves or _baseline) else 0,
         "write.precision.mode": 1,  # uncertainty = the greatest shape tolerance
         "write.step.product.name": model.name,
     }
@@ -73,9 +89,11 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         writer = STEPCAFControl_Writer(XSControl_WorkSession(), False)
         writer.SetColorMode(True)
         writer.SetNameMode(True)
-        writer.SetLayerMode(True)
+        writer.SetLayerMode(_baseline)  # OCCT's layer pass looks every part up: quadratic in parts
         if not writer.Transfer(doc, STEPControl_AsIs):
             raise RuntimeError(f"OCCT could not translate the model for {path}")
+        if not _baseline:
+            _write_layers(writer.ChangeWriter().Model(), model)
         header = APIHeaderSection_MakeHeader(writer.ChangeWriter().Model())
         header.SetName(TCollection_HAsciiString(os.path.basename(os.fspath(path))))
         header.SetOriginatingSystem(TCollection_HAsciiString(ORIGINATING_SYSTEM))
@@ -85,7 +103,8 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         header.SetOrganizationValue(1, TCollection_HAsciiString(organization))
         header.SetDescriptionValue(1, TCollection_HAsciiString(
             description or f"{model.name}: " + ", ".join(g.name for g in model.groups)))
-        _write_model(writer, tmp)
+        del doc
+        (_write_model_buffered if _baseline else _write_model)(writer, tmp)
     return os.fspath(path)
 
 
@@ -96,10 +115,10 @@ _REAL_DECIMALS = 16
 _ZERO_DECIMALS = b"." + b"0" * _REAL_DECIMALS
 
 
-def _write_model(writer, path):
-    """Write the translated STEP model of ``writer`` (an ``STEPCAFControl_Writer`` after
-    ``Transfer``) with full-precision reals; the entity text is OCCT's (``StepData_StepWriter``,
-    what ``Write`` uses) except that reals carry 16 decimals, trailing zeros trimmed."""
+def _step_writer(writer):
+    """An ``StepData_StepWriter`` holding the text of the translated model of ``writer`` (an
+    ``STEPCAFControl_Writer`` after ``Transfer``): OCCT's entity text (what ``Write`` uses)
+    except that reals carry 16 decimals."""
     model = writer.ChangeWriter().Model()
     protocol = writer.ChangeWriter().WS().Protocol()
     sw = StepData_StepWriter(model)
@@ -107,11 +126,133 @@ def _write_model(writer, path):
     fw.SetFormat(f"%.{_REAL_DECIMALS}E", True)
     fw.SetFormatForRange(f"%.{_REAL_DECIMALS}f", 0.1, 1000.0)
     sw.SendModel(protocol, False)
+    return sw
+
+
+def _shorten(text: str) -> str:
+    """Integral reals ``x.0000000000000000`` -> ``x.``, ``0.E+00`` -> ``0.`` (OCCT's own short forms)."""
+    return text.replace(_ZERO_DECIMALS_S, ".").replace("0.E+00", "0.")
+
+
+_ZERO_DECIMALS_S = _ZERO_DECIMALS.decode()
+#: lines per chunk streamed to the file (a few MB of text)
+_CHUNK_LINES = 50_000
+
+
+def _write_model(writer, path):
+    """Write the translated STEP model of ``writer`` to ``path``, full-precision reals, the text
+    streamed line chunk by line chunk (what ``StepData_StepWriter::Print`` writes: every line
+    and a newline) and shortened per chunk; the patterns hold no newline, so chunking at line
+    ends gives the same bytes as shortening the whole text."""
+    sw = _step_writer(writer)
+    n = sw.NbLines()
+    line = sw.Line
+    with open(path, "w", encoding="latin-1", newline="\n") as fh:
+        for a in range(1, n + 1, _CHUNK_LINES):
+            b = min(n, a + _CHUNK_LINES - 1)
+            fh.write(_shorten("\n".join([line(i).ToCString() for i in range(a, b + 1)])) + "\n")
+
+
+def _write_model_buffered(writer, path):
+    """The previous writer: the whole text printed into memory, then shortened (baseline)."""
+    sw = _step_writer(writer)
     buf = io.BytesIO()
     if not sw.Print(buf):
         raise OSError(f"OCCT could not write {path}")
     with open(path, "wb") as fh:
         fh.write(buf.getvalue().replace(_ZERO_DECIMALS, b".").replace(b"0.E+00", b"0."))
+
+
+def _typed(model, cls) -> list:
+    """Entities of ``model`` of type ``cls`` (or a subtype), selected in OCCT."""
+    it = model.Entities()
+    it.SelectType(cls.get_type_descriptor_s(), True)
+    out = []
+    it.Start()
+    while it.More():
+        out.append(it.Value())
+        it.Next()
+    return out
+
+
+def _product_tree(model):
+    """``(roots, children, reps)`` of a STEP model: product definitions never used as a
+    component, ``{id(pd): [(nauo, child pd), ...]}`` and ``{id(pd): [representations]}``.
+    Python wrappers of one OCCT entity are one object while referenced (``is``), so ids are
+    stable as long as ``keep`` lives; it is returned inside the dicts' values."""
+    from OCP.StepRepr import StepRepr_NextAssemblyUsageOccurrence
+    from OCP.StepShape import StepShape_ShapeDefinitionRepresentation
+    children: dict = {}
+    used = set()
+    pds = {}
+    for nauo in _typed(model, StepRepr_NextAssemblyUsageOccurrence):
+        a, b = nauo.RelatingProductDefinition(), nauo.RelatedProductDefinition()
+        pds[id(a)], pds[id(b)] = a, b
+        children.setdefault(id(a), []).append((nauo, b))
+        used.add(id(b))
+    reps: dict = {}
+    for sdr in _typed(model, StepShape_ShapeDefinitionRepresentation):
+        try:
+            pd = sdr.Definition().PropertyDefinition().Definition().ProductDefinition()
+        except Exception:  # a definition that is not a product definition
+            continue
+        if pd is None:
+            continue
+        pds.setdefault(id(pd), pd)
+        reps.setdefault(id(pd), []).append(sdr.UsedRepresentation())
+    roots = [pd for k, pd in pds.items() if k not in used]
+    return roots, children, reps, pds
+
+
+def _product_name(pd) -> str:
+    try:
+        return pd.Formation().OfProduct().Name().ToCString()
+    except Exception:
+        return ""
+
+
+def _write_layers(model, cmodel):
+    """One ``PRESENTATION_LAYER_ASSIGNMENT`` per layer of ``cmodel`` (a :class:`Model`), its items
+    the shape items (solids, shells, curve sets) of the parts of the groups on that layer, found
+    by walking the translated product tree root -> group -> part: what OCCT's layer pass writes,
+    without its per-part search."""
+    from OCP.StepGeom import StepGeom_Placement
+    from OCP.StepVisual import (StepVisual_HArray1OfLayeredItem, StepVisual_LayeredItem,
+                                StepVisual_PresentationLayerAssignment)
+    roots, children, reps, _ = _product_tree(model)
+    root = next((r for r in roots if _product_name(r) == cmodel.name), roots[0] if roots else None)
+    if root is None:
+        return
+    by_name = {}
+    for nauo, gpd in children.get(id(root), []):
+        by_name.setdefault(_product_name(gpd), gpd)
+    layers: dict = {}
+    for g in cmodel.groups:
+        gpd = by_name.get(g.name)
+        if gpd is None:
+            continue
+        items, seen = layers.setdefault(g.layer, ([], set()))
+        for _, part in children.get(id(gpd), []):
+            if id(part) in seen:
+                continue
+            seen.add(id(part))
+            for rep in reps.get(id(part), []):
+                its = rep.Items()
+                for i in range(1, its.Length() + 1):
+                    item = its.Value(i)
+                    if not isinstance(item, StepGeom_Placement):
+                        items.append(item)
+    for lname, (items, _) in layers.items():
+        if not items:
+            continue
+        arr = StepVisual_HArray1OfLayeredItem(1, len(items))
+        for i, item in enumerate(items, 1):
+            li = StepVisual_LayeredItem()
+            li.SetValue(item)
+            arr.SetValue(i, li)
+        pla = StepVisual_PresentationLayerAssignment()
+        pla.Init(TCollection_HAsciiString(lname), TCollection_HAsciiString("visible"), arr)
+        model.AddWithRefs(pla)
 
 
 @dataclass
@@ -197,3 +338,81 @@ def read_step(path, unit: str = "m") -> StepContents:
                 groups.setdefault(gname, []).append((_name(p) or _name(referred(p)), shape))
                 B.Add(comp, shape)
     return StepContents(comp, root_name, groups)
+
+
+@dataclass
+class StepCheck:
+    """What :func:`check_step` found: ``read`` (the file parsed), ``valid`` (every transferred
+    shape passes ``BRepCheck_Analyzer``), ``faces`` (faces of the transferred groups),
+    ``groups`` ``{group name: parts}`` of the file's product tree (all groups, transferred or
+    not), ``checked`` (the groups transferred), ``file_faces`` (``ADVANCED_FACE`` entities of the
+    whole file: counted, not transferred), ``entities``, ``ok`` (read, valid, something was
+    checked and ``faces`` equals the expected count if one was given)."""
+
+    read: bool
+    valid: bool
+    faces: int
+    groups: dict
+    checked: list
+    file_faces: int
+    entities: int
+    ok: bool
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in ("read", "valid", "faces", "groups", "checked", "file_faces",
+                                              "entities", "ok")}
+
+
+def check_step(path, expect_faces: int | None = None, groups=("surface",), unit: str = "m") -> StepCheck:
+    """Cheap validity check of a STEP file written by :func:`export_step`: parse the whole file,
+    walk its product tree, transfer only the parts of the groups named in ``groups`` (if none of
+    them is in the file: the first group) and check them with ``BRepCheck_Analyzer``.
+
+    ``expect_faces``: the face count the transferred groups must have (e.g. the number of
+    surface patches).  Parsing stays linear in the file size (~1 s per 25 MB here); what it
+    saves is the transfer and check of every fabrication solid.  Raises nothing for a bad file:
+    ``read`` is False then.
+    """
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.StepShape import StepShape_AdvancedFace
+    from OCP.STEPControl import STEPControl_Reader
+    occ_unit, _ = _unit(unit)
+    with saved_static({"xstep.cascade.unit": occ_unit}), quiet_messages():
+        reader = STEPControl_Reader()
+        if not os.path.isfile(os.fspath(path)) or reader.ReadFile(os.fspath(path)) != IFSelect_RetDone:
+            return StepCheck(False, False, 0, {}, [], 0, 0, False)
+        model = reader.StepModel()
+        file_faces = len(_typed(model, StepShape_AdvancedFace))
+        roots, children, _, _ = _product_tree(model)
+        found: dict = {}
+        for root in roots:
+            for nauo, gpd in children.get(id(root), []):
+                found.setdefault(_product_name(gpd) or nauo.Name().ToCString(), gpd)
+        want = [g for g in groups if g in found] or list(found)[:1]
+        valid, faces = True, 0
+        wanted = {}
+        for gname in want:
+            pd = found[gname]
+            for part in [p for _, p in children.get(id(pd), [])] or [pd]:
+                wanted[id(part)] = part
+        # entity numbers by identity (OCP's Model.Number does not find entities handed back
+        # from Python); the wanted parts keep their wrappers alive, so ``id`` is stable
+        numbers = []
+        for i in range(1, model.NbEntities() + 1):
+            if len(numbers) == len(wanted):
+                break
+            if id(model.Value(i)) in wanted:
+                numbers.append(i)
+        valid = len(numbers) == len(wanted)
+        for i in numbers:
+            valid = bool(reader.TransferOne(i)) and valid
+        if want:
+            shape = reader.OneShape()
+            valid = valid and not shape.IsNull() and BRepCheck_Analyzer(shape).IsValid()
+            ex = TopExp_Explorer(shape, TopAbs_FACE)
+            while ex.More():
+                faces += 1
+                ex.Next()
+    ok = bool(want) and valid and (expect_faces is None or faces == int(expect_faces))
+    return StepCheck(True, bool(valid and want), faces, {k: len(children.get(id(v), [])) for k, v in found.items()},
+                     want, file_faces, model.NbEntities(), ok)
