@@ -21,7 +21,10 @@ def test_net_faces_are_exact_rational_biquadratic(objects, kind):
     r = objects["kinds"][kind]
     assert "Invalid" not in r["net_state"] and "Invalid" not in r["mesh_state"], r["status"]
     assert r["valid"] and r["mesh_shape_valid"]
-    assert r["shape_type"] == "Shell"
+    # a net closed in both directions bounds a solid (outward, positive volume); others are shells
+    assert r["shape_type"] == ("Solid" if r["mesh_closed"] else "Shell")
+    if r["mesh_closed"]:
+        assert r["volume"] > 0
     assert r["faces"] == r["mesh_faces"] == r["patch_count"] == r["mesh_shape_faces"]
     for s in r["surfaces"]:
         assert s["bspline"] and s["udeg"] == 2 and s["vdeg"] == 2, s
@@ -51,6 +54,7 @@ def test_points_lie_on_the_true_surface(objects, kind):
 def test_full_torus_is_a_closed_shell_with_the_exact_volume(objects):
     assert objects["kinds"]["Torus"]["closed"]
     assert math.isclose(objects["torus_volume"], objects["torus_volume_exact"], rel_tol=1e-9)
+    assert math.isclose(objects["kinds"]["Torus"]["volume"], objects["torus_volume_exact"], rel_tol=1e-9)
 
 
 def test_property_change_recomputes(objects):

@@ -64,6 +64,7 @@ def main(p):
             "max_smooth_angle": float(max(smooth)) if smooth else 0.0,
             "max_distance": None if dist is None else float(dist.max()),
             "closed": sh.isClosed(), "max_edge_tolerance": max(e.Tolerance for e in sh.Edges),
+            "mesh_closed": bool(mesh.is_closed), "volume": float(sh.Volume) if sh.ShapeType == "Solid" else None,
         }
         if kind == "Torus":
             import Part

@@ -130,7 +130,7 @@ class CyclidicNetFeature(Proxy):
         _, _ = net.normal_jumps(3)
         obj.MaxEdgeMismatch = float(net.edge_point_mismatch)
         obj.Status = ""
-        obj.Shape = shell
+        obj.Shape = closed_solid(shell) if net.mesh.is_closed else shell
 
     # ------------------------------------------------------------------ actions
     def fair(self, obj, include_tangent=None):
@@ -166,3 +166,15 @@ class CyclidicNetFeature(Proxy):
         obj.CreaseEdges = edges
         obj.CreaseAngles = angles
         return polys
+
+
+def closed_solid(shell):
+    """The solid bounded by the closed shell of a net closed in both directions, oriented so
+    that its volume is positive (the shell is returned if FreeCAD finds it not closed)."""
+    import Part
+    if not shell.isClosed():
+        return shell
+    solid = Part.Solid(shell)
+    if solid.Volume < 0:
+        solid = Part.Solid(shell.reversed())
+    return solid
