@@ -92,8 +92,7 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         writer.SetLayerMode(_baseline)  # OCCT's layer pass looks every part up: quadratic in parts
         if not writer.Transfer(doc, STEPControl_AsIs):
             raise RuntimeError(f"OCCT could not translate the model for {path}")
-        if not _baseline:
-            _write_layers(writer.ChangeWriter().Model(), model)
+
         header = APIHeaderSection_MakeHeader(writer.ChangeWriter().Model())
         header.SetName(TCollection_HAsciiString(os.path.basename(os.fspath(path))))
         header.SetOriginatingSystem(TCollection_HAsciiString(ORIGINATING_SYSTEM))
@@ -104,7 +103,10 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         header.SetDescriptionValue(1, TCollection_HAsciiString(
             description or f"{model.name}: " + ", ".join(g.name for g in model.groups)))
         del doc
-        (_write_model_buffered if _baseline else _write_model)(writer, tmp)
+        if _baseline:
+            _write_model_buffered(writer, tmp)
+        else:
+            _write_model(writer, tmp, _layer_items(writer.ChangeWriter().Model(), model))
     return os.fspath(path)
 
 
@@ -139,18 +141,27 @@ _ZERO_DECIMALS_S = _ZERO_DECIMALS.decode()
 _CHUNK_LINES = 50_000
 
 
-def _write_model(writer, path):
+def _write_model(writer, path, layers: dict | None = None):
     """Write the translated STEP model of ``writer`` to ``path``, full-precision reals, the text
     streamed line chunk by line chunk (what ``StepData_StepWriter::Print`` writes: every line
     and a newline) and shortened per chunk; the patterns hold no newline, so chunking at line
-    ends gives the same bytes as shortening the whole text."""
+    ends gives the same bytes as shortening the whole text.  ``layers`` (``{name: [entity
+    numbers]}``): layer assignments written as the last entities of the data section."""
     sw = _step_writer(writer)
     n = sw.NbLines()
     line = sw.Line
+    tail = []
+    if layers:
+        if n < 2 or line(n - 1).ToCString() != "ENDSEC;" or not line(n).ToCString().startswith("END-ISO"):
+            raise RuntimeError("unexpected end of OCCT's STEP text")
+        tail = _layer_lines(layers, writer.ChangeWriter().Model().NbEntities() + 1)
+        n -= 2
     with open(path, "w", encoding="latin-1", newline="\n") as fh:
         for a in range(1, n + 1, _CHUNK_LINES):
             b = min(n, a + _CHUNK_LINES - 1)
             fh.write(_shorten("\n".join([line(i).ToCString() for i in range(a, b + 1)])) + "\n")
+        if tail:
+            fh.write("\n".join(tail) + "\nENDSEC;\n" + line(n + 2).ToCString() + "\n")
 
 
 def _write_model_buffered(writer, path):
@@ -211,22 +222,23 @@ def _product_name(pd) -> str:
         return ""
 
 
-def _write_layers(model, cmodel):
-    """One ``PRESENTATION_LAYER_ASSIGNMENT`` per layer of ``cmodel`` (a :class:`Model`), its items
-    the shape items (solids, shells, curve sets) of the parts of the groups on that layer, found
-    by walking the translated product tree root -> group -> part: what OCCT's layer pass writes,
-    without its per-part search."""
+def _layer_items(model, cmodel) -> dict:
+    """``{layer: [entity numbers]}``: for each layer of ``cmodel`` (a :class:`Model`), the
+    shape items (solids, shells, curve sets) of the parts of the groups on it, found by walking
+    the translated product tree root -> group -> part: the items OCCT's layer pass assigns,
+    without its per-part search.  Entity numbers are found by identity in one pass over the
+    model (OCP hands entities back to OCCT slowly, ~0.5 ms each, and ``Model.Number`` does not
+    find them)."""
     from OCP.StepGeom import StepGeom_Placement
-    from OCP.StepVisual import (StepVisual_HArray1OfLayeredItem, StepVisual_LayeredItem,
-                                StepVisual_PresentationLayerAssignment)
     roots, children, reps, _ = _product_tree(model)
     root = next((r for r in roots if _product_name(r) == cmodel.name), roots[0] if roots else None)
     if root is None:
-        return
+        return {}
     by_name = {}
     for nauo, gpd in children.get(id(root), []):
         by_name.setdefault(_product_name(gpd), gpd)
     layers: dict = {}
+    keep = {}
     for g in cmodel.groups:
         gpd = by_name.get(g.name)
         if gpd is None:
@@ -241,18 +253,46 @@ def _write_layers(model, cmodel):
                 for i in range(1, its.Length() + 1):
                     item = its.Value(i)
                     if not isinstance(item, StepGeom_Placement):
-                        items.append(item)
-    for lname, (items, _) in layers.items():
-        if not items:
-            continue
-        arr = StepVisual_HArray1OfLayeredItem(1, len(items))
-        for i, item in enumerate(items, 1):
-            li = StepVisual_LayeredItem()
-            li.SetValue(item)
-            arr.SetValue(i, li)
-        pla = StepVisual_PresentationLayerAssignment()
-        pla.Init(TCollection_HAsciiString(lname), TCollection_HAsciiString("visible"), arr)
-        model.AddWithRefs(pla)
+                        keep[id(item)] = item
+                        items.append(id(item))
+    number = {}
+    value = model.Value
+    for i in range(1, model.NbEntities() + 1):
+        if len(number) == len(keep):
+            break
+        k = id(value(i))
+        if k in keep:
+            number[k] = i
+    if len(number) != len(keep):
+        raise RuntimeError("STEP layers: some shape items are not in the translated model")
+    return {name: [number[k] for k in items] for name, (items, _) in layers.items() if items}
+
+
+def _step_string(text: str) -> str:
+    """A STEP (ISO 10303-21) string literal: quotes doubled, backslashes escaped, characters
+    outside printable ASCII as ``\\X2\\hhhh\\X0\\`` (``\\X4\\`` beyond the BMP)."""
+    out = []
+    for ch in text:
+        if ch == "'":
+            out.append("''")
+        elif ch == "\\":
+            out.append("\\\\")
+        elif 32 <= ord(ch) < 127:
+            out.append(ch)
+        else:
+            out.append(f"\\X2\\{ord(ch):04X}\\X0\\" if ord(ch) < 0x10000 else f"\\X4\\{ord(ch):08X}\\X0\\")
+    return "'" + "".join(out) + "'"
+
+
+def _layer_lines(layers: dict, first: int) -> list:
+    """``PRESENTATION_LAYER_ASSIGNMENT`` entity lines numbered from ``first``, items wrapped
+    a dozen per line."""
+    lines = []
+    for k, (name, nums) in enumerate(layers.items()):
+        refs = [f"#{n}" for n in nums]
+        body = ",\n  ".join(",".join(refs[i:i + 12]) for i in range(0, len(refs), 12))
+        lines.append(f"#{first + k} = PRESENTATION_LAYER_ASSIGNMENT({_step_string(name)},'visible',\n  ({body}));")
+    return lines
 
 
 @dataclass
