@@ -20,8 +20,9 @@ a cheap validity check of a written file that transfers only the named groups.
 from __future__ import annotations
 
 import io
+import itertools
+import operator
 import os
-import re
 from dataclasses import dataclass, field
 
 from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
@@ -102,7 +103,6 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         header.SetOrganizationValue(1, TCollection_HAsciiString(organization))
         header.SetDescriptionValue(1, TCollection_HAsciiString(
             description or f"{model.name}: " + ", ".join(g.name for g in model.groups)))
-        del doc
         if _baseline:
             _write_model_buffered(writer, tmp)
         else:
@@ -137,6 +137,7 @@ def _shorten(text: str) -> str:
 
 
 _ZERO_DECIMALS_S = _ZERO_DECIMALS.decode()
+_TO_C_STRING = operator.methodcaller("ToCString")
 #: lines per chunk streamed to the file (a few MB of text)
 _CHUNK_LINES = 50_000
 
@@ -159,7 +160,7 @@ def _write_model(writer, path, layers: dict | None = None):
     with open(path, "w", encoding="latin-1", newline="\n") as fh:
         for a in range(1, n + 1, _CHUNK_LINES):
             b = min(n, a + _CHUNK_LINES - 1)
-            fh.write(_shorten("\n".join([line(i).ToCString() for i in range(a, b + 1)])) + "\n")
+            fh.write(_shorten("\n".join(map(_TO_C_STRING, map(line, range(a, b + 1))))) + "\n")
         if tail:
             fh.write("\n".join(tail) + "\nENDSEC;\n" + line(n + 2).ToCString() + "\n")
 
@@ -256,13 +257,11 @@ def _layer_items(model, cmodel) -> dict:
                         keep[id(item)] = item
                         items.append(id(item))
     number = {}
-    value = model.Value
-    for i in range(1, model.NbEntities() + 1):
+    ids = map(id, map(model.Value, range(1, model.NbEntities() + 1)))  # in C, no Python loop per entity
+    for i in itertools.compress(itertools.count(1), map(keep.__contains__, ids)):
+        number[id(model.Value(i))] = i
         if len(number) == len(keep):
             break
-        k = id(value(i))
-        if k in keep:
-            number[k] = i
     if len(number) != len(keep):
         raise RuntimeError("STEP layers: some shape items are not in the translated model")
     return {name: [number[k] for k in items] for name, (items, _) in layers.items() if items}
