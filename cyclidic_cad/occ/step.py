@@ -93,7 +93,6 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         writer.SetLayerMode(_baseline)  # OCCT's layer pass looks every part up: quadratic in parts
         if not writer.Transfer(doc, STEPControl_AsIs):
             raise RuntimeError(f"OCCT could not translate the model for {path}")
-
         header = APIHeaderSection_MakeHeader(writer.ChangeWriter().Model())
         header.SetName(TCollection_HAsciiString(os.path.basename(os.fspath(path))))
         header.SetOriginatingSystem(TCollection_HAsciiString(ORIGINATING_SYSTEM))
