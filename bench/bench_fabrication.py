@@ -77,7 +77,7 @@ def main(step: bool = True):
         if k in ("panels", "beams"):
             valid[k] = valid[k] and all(set(S.face_types(v[i])) == {"plane"} for i in idx[:50])
 
-    step_s = step_mb = None
+    step_s = step_mb = check_s = None
     if step:
         groups = [Group(k, shapes[k], color=c, names=list(getattr(fm, k).names))
                   for k, c in (("panels", (0.55, 0.75, 0.9)), ("beams", (0.45, 0.45, 0.5)),
@@ -88,6 +88,12 @@ def main(step: bool = True):
             export_step(path, Model("bench fabrication", groups))
             step_s = time.perf_counter() - t0
             step_mb = os.path.getsize(path) / 2 ** 20
+            # the cheap check the CLI can run: parse, transfer one group (members) only
+            from cyclidic_cad.occ.step import check_step
+            t0 = time.perf_counter()
+            chk = check_step(path, expect_faces=sum(len(S.face_types(s)) for s in shapes["members"]),
+                             groups=("members",))
+            check_s = time.perf_counter() - t0
 
     rows = [
         ["patches / panels / beams", f"{rep.patches} / {rep.panels} / {rep.beams}",
@@ -105,7 +111,10 @@ def main(step: bool = True):
     rows.append(["OCCT all solids", f"{t_all:.2f} s", f"{per * 1e6:.0f} us/solid",
                  "target <= 300 us: " + ("met" if per <= 300e-6 else "MISSED")])
     if step:
-        rows.append(["STEP (XCAF, named groups)", f"{step_s:.1f} s", f"{step_mb:.1f} MB", f"{n_solids} solids"])
+        rows.append(["STEP (XCAF, named groups)", f"{step_s:.1f} s", f"{step_mb:.1f} MB",
+                     f"{n_solids} solids: {step_s / n_solids * 1e3:.2f} ms, {step_mb * 1024 / n_solids:.1f} kB each"])
+        rows.append(["STEP check_step (members)", f"{check_s:.1f} s", f"ok {chk.ok}",
+                     f"{chk.file_faces} faces in file"])
     rows.append(["worst planarity / torsion", f"{rep.worst_panel_planarity:.1e}", f"{rep.worst_torsion:.1e} rad",
                  f"offset dist err {rep.worst_offset_distance_error:.1e}"])
     rows.append(["peak memory (RSS)", f"{peak_mb():.0f} MB", "", ""])
@@ -116,7 +125,7 @@ def main(step: bool = True):
         "baseline_makebox_us": t_box * 1e6,
         **{f"occ_{k}_us_per_solid": times[k] * 1e6 for k in times},
         "occ_all_us_per_solid": per * 1e6, "occ_target_met": bool(per <= 300e-6), "occ_total_s": t_all,
-        "valid_sample": valid, "step_s": step_s, "step_mb": step_mb, "peak_rss_mb": peak_mb(),
+        "valid_sample": valid, "step_s": step_s, "step_mb": step_mb, "step_check_s": check_s, "peak_rss_mb": peak_mb(),
         "worst_panel_planarity": rep.worst_panel_planarity, "worst_torsion_rad": rep.worst_torsion,
         "worst_offset_distance_error": rep.worst_offset_distance_error, "seam_gap": rep.seam_gap,
         "total_glass_area": rep.total_glass_area, "total_beam_length": rep.total_beam_length,
