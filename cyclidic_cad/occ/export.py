@@ -203,6 +203,11 @@ def _unit(unit: str):
         raise ValueError(f"unit must be one of {sorted(UNITS)}, got {unit!r}") from None
 
 
+def _ext(text: str) -> TCollection_ExtendedString:
+    """An OCCT Unicode string from a Python one (UTF-8, not byte by byte: names keep accents)."""
+    return TCollection_ExtendedString(str(text), True)
+
+
 def make_document(model: Model, unit: str = "m") -> TDocStd_Document:
     """An XCAF document holding ``model``: root assembly -> group assemblies -> named,
     coloured, layered parts; length unit recorded."""
@@ -215,12 +220,12 @@ def make_document(model: Model, unit: str = "m") -> TDocStd_Document:
     colors = XCAFDoc_DocumentTool.ColorTool_s(doc.Main())
     layers = XCAFDoc_DocumentTool.LayerTool_s(doc.Main())
     root = shapes.NewShape()
-    TDataStd_Name.Set_s(root, TCollection_ExtendedString(model.name))
+    TDataStd_Name.Set_s(root, _ext(model.name))
     loc = TopLoc_Location()
     seen: dict = {}
     for g in model.groups:
         glabel = shapes.NewShape()
-        TDataStd_Name.Set_s(glabel, TCollection_ExtendedString(g.name))
+        TDataStd_Name.Set_s(glabel, _ext(g.name))
         col = None if g.color is None else Quantity_Color(*g.color, Quantity_TOC_sRGB)
         for s, nm in zip(g.shapes, g.names):
             # a located shape is an instance of its unlocated part; one part per distinct shape
@@ -230,17 +235,17 @@ def make_document(model: Model, unit: str = "m") -> TDocStd_Document:
             if part is None:
                 part = shapes.AddShape(bare, False, False)
                 seen.setdefault(hash(bare), []).append((bare, part))
-                TDataStd_Name.Set_s(part, TCollection_ExtendedString(nm))
+                TDataStd_Name.Set_s(part, _ext(nm))
                 if col is not None:
                     for kind in (XCAFDoc_ColorGen, XCAFDoc_ColorSurf, XCAFDoc_ColorCurv):
                         colors.SetColor(part, col, kind)
-                layers.SetLayer(part, TCollection_ExtendedString(g.layer))
+                layers.SetLayer(part, _ext(g.layer))
             comp = shapes.AddComponent(glabel, part, s.Location())
-            TDataStd_Name.Set_s(comp, TCollection_ExtendedString(nm))
+            TDataStd_Name.Set_s(comp, _ext(nm))
         if col is not None:
             colors.SetColor(glabel, col, XCAFDoc_ColorGen)
         comp = shapes.AddComponent(root, glabel, loc)
-        TDataStd_Name.Set_s(comp, TCollection_ExtendedString(g.name))
+        TDataStd_Name.Set_s(comp, _ext(g.name))
     shapes.UpdateAssemblies()
     return doc
 

@@ -156,7 +156,8 @@ def _write_model(writer, path, layers: dict | None = None):
             raise RuntimeError("unexpected end of OCCT's STEP text")
         tail = _layer_lines(layers, writer.ChangeWriter().Model().NbEntities() + 1)
         n -= 2
-    with open(path, "w", encoding="latin-1", newline="\n") as fh:
+    # OCP decodes each C string as UTF-8: encoding as UTF-8 gives OCCT's bytes back
+    with open(path, "w", encoding="utf-8", newline="\n") as fh:
         for a in range(1, n + 1, _CHUNK_LINES):
             b = min(n, a + _CHUNK_LINES - 1)
             fh.write(_shorten("\n".join(map(_TO_C_STRING, map(line, range(a, b + 1))))) + "\n")

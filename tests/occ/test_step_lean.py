@@ -162,3 +162,14 @@ def test_layer_names_and_members_read_back_through_xcaf(tmp_path):
         XCAFDoc_LayerTool.GetShapesOfLayer_s(labels.Value(i), shapes)
         got[name.ToExtString()] = shapes.Length()
     assert got == {"Träger's \\ layer": 3, "nodes": 2}
+
+
+def test_names_outside_ascii_round_trip(tmp_path):
+    boxes = [BRepPrimAPI_MakeBox(1.0 + i, 2.0, 3.0).Shape() for i in range(2)]
+    model = Model("Modèle ✓", [Group("Träger", boxes, names=["Bé 0", "Bé ✓ 1"], layer="Lé ✓")])
+    path = export_step(tmp_path / "a.step", model, author="Jérôme ✓", organization="Zoë")
+    back = ST.read_step(path)
+    assert back.name == "Modèle ✓"
+    assert [n for n, _ in back.groups["Träger"]] == ["Bé 0", "Bé ✓ 1"]
+    header = open(path, encoding="utf-8").read().split("ENDSEC;")[0]
+    assert "Jérôme ✓" in header and "Zoë" in header
