@@ -346,7 +346,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                     export_step(path("step"), model, unit=out_unit, name=name)
                 written.append("step")
                 if opts.check_step:  # re-read in a second process while the other files are written
-                    checker = _StepCheck(path("step"), _count_faces(model.compound()))
+                    checker = _StepCheck(path("step"), _count_faces(model.compound()), len(net.patches))
                 report["step_bytes"] = os.path.getsize(path("step"))
             if "brep" in fmts:
                 from ..occ import export_brep
@@ -445,11 +445,11 @@ def _occ_model(net, fab, name, T, report, stream):
 class _StepCheck:
     """:mod:`cyclidic_cad.cli.stepcheck` on a file, in a child process."""
 
-    def __init__(self, path, expected_faces: int):
+    def __init__(self, path, expected_faces: int, surface_faces: int):
         import subprocess
         import sys
         self.expected = int(expected_faces)
-        self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", path],
+        self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", path, str(int(surface_faces))],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                      cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 

@@ -1,8 +1,13 @@
-"""Re-import a STEP file with ``STEPControl_Reader`` and say whether it is a valid shape.
+"""Re-read a written STEP file and say whether it is sound, cheaply.
 
-Run as ``python -m cyclidic_cad.cli.stepcheck FILE`` it prints one JSON line
-``{"read": bool, "valid": bool, "faces": int}``: the build runs it in a second process while it
-writes the other formats.
+The whole file is parsed (so a truncated or malformed file fails), every face entity is counted,
+and the ``surface`` group (the exact cyclide faces) is transferred and checked with
+``BRepCheck_Analyzer`` (:func:`cyclidic_cad.occ.step.check_step`); the fabrication solids, which
+were checked before writing, are not transferred again.
+
+Run as ``python -m cyclidic_cad.cli.stepcheck FILE SURFACE_FACES`` it prints one JSON line
+``{"read": bool, "valid": bool, "faces": int, "surface_faces": int}``: the build runs it in a
+second process while it writes the other formats.
 """
 from __future__ import annotations
 
@@ -12,24 +17,12 @@ import sys
 __all__ = ["check_step"]
 
 
-def check_step(path) -> dict:
-    from OCP.BRepCheck import BRepCheck_Analyzer
-    from OCP.IFSelect import IFSelect_RetDone
-    from OCP.STEPControl import STEPControl_Reader
-    from OCP.TopAbs import TopAbs_FACE
-    from OCP.TopExp import TopExp_Explorer
-    r = STEPControl_Reader()
-    if r.ReadFile(str(path)) != IFSelect_RetDone:
-        return {"read": False, "valid": False, "faces": 0}
-    r.TransferRoots()
-    shape = r.OneShape()
-    n = 0
-    ex = TopExp_Explorer(shape, TopAbs_FACE)
-    while ex.More():
-        n += 1
-        ex.Next()
-    return {"read": True, "valid": bool(BRepCheck_Analyzer(shape).IsValid()), "faces": n}
+def check_step(path, surface_faces: int | None = None) -> dict:
+    from ..occ.step import check_step as occ_check
+    c = occ_check(path, expect_faces=surface_faces, groups=("surface",))
+    return {"read": bool(c.read), "valid": bool(c.ok), "faces": int(c.file_faces), "surface_faces": int(c.faces)}
 
 
 if __name__ == "__main__":
-    sys.stdout.write(json.dumps(check_step(sys.argv[1])) + "\n")
+    n = int(sys.argv[2]) if len(sys.argv) > 2 else None
+    sys.stdout.write(json.dumps(check_step(sys.argv[1], n)) + "\n")
