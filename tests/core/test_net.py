@@ -195,15 +195,25 @@ def test_closed_torus_transports_any_frame_back_to_itself():
 
 
 def test_holonomy_detects_a_quad_off_its_circle():
-    # move one vertex of a closed torus grid off the circles by 1e-6 of the size, then accept
-    # the face with a loose circularity tolerance: the frame no longer closes (holonomy ~ 3e-6)
+    # move one vertex of a closed torus grid off its circles by 1e-6 of the size and accept the
+    # faces with a loose circularity tolerance: the frame no longer closes, and the holonomy
+    # grows linearly with the displacement (about 3.5 eps per the design note)
     from cyclidic_cad import Tolerance
+    from cyclidic_cad.frames import Transport
     m = primitives.torus(R=3, r=1, nu=10, nv=8)
-    v = m.vertices.copy()
-    v[13] += 1e-6 * m.scale * np.array([0.3, -0.5, 0.8])
-    with pytest.raises(FrameClosureError) as ei:
-        CyclidicNet.natural(m.with_vertices(v), tol=Tolerance(circularity=1e-3))
-    assert 13 in ei.value.edge or ei.value.edge is not None
+    errs = []
+    for eps in (1e-6, 2e-6):
+        v = m.vertices.copy()
+        v[13] += eps * m.scale * np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+        bent = m.with_vertices(v)
+        with pytest.raises(FrameClosureError) as ei:
+            CyclidicNet.natural(bent, tol=Tolerance(circularity=1e-3))
+        assert ei.value.edge is not None
+        natural = CyclidicNet.natural(m)
+        tr = Transport(bent, natural.frame.face, natural.frame.corner(m), np.zeros(m.n_edges))
+        errs.append(tr.closure_errors(natural.seed_matrix)[1].max())
+    assert 1e-7 < errs[0] < 1e-4
+    assert errs[1] / errs[0] == pytest.approx(2.0, rel=0.05)
 
 
 def test_crease_across_a_closed_loop_does_not_close():
