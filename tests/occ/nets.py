@@ -96,3 +96,14 @@ def lens(nu=12, k=4, c=0.3, R0=3.0):
 def inverted_random(seed=5):
     """The inverted torus piece with a random seed frame."""
     return random_frame_net(inverted_torus().mesh, seed)
+
+
+#: the nets every STEP round trip is tried on (name -> constructor)
+STEP_CASES = {
+    "creased_random": creased_random,
+    "two_creases_random": two_creases_random,
+    "inverted_random": inverted_random,
+    "closed_torus": closed_torus,
+    "split": split_net,
+    "lens": lambda: lens()[0],
+}

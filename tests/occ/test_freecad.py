@@ -16,14 +16,7 @@ from . import nets
 FREECAD = shutil.which("freecadcmd") or shutil.which("FreeCADCmd")
 pytestmark = pytest.mark.skipif(FREECAD is None, reason="freecadcmd is not installed")
 
-CASES = {
-    "creased_random": nets.creased_random,
-    "two_creases_random": nets.two_creases_random,
-    "inverted_random": nets.inverted_random,
-    "closed_torus": nets.closed_torus,
-    "split": nets.split_net,
-    "lens": lambda: nets.lens()[0],
-}
+CASES = nets.STEP_CASES
 
 
 def _design(name):

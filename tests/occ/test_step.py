@@ -40,14 +40,7 @@ def faces_of(shape):
     return out
 
 
-CASES = {
-    "creased_random": nets.creased_random,
-    "two_creases_random": nets.two_creases_random,
-    "inverted_random": nets.inverted_random,
-    "closed_torus": nets.closed_torus,
-    "split": nets.split_net,
-    "lens": lambda: nets.lens()[0],
-}
+CASES = nets.STEP_CASES
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
