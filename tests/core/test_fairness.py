@@ -62,3 +62,19 @@ def test_fair_keeps_arcs_under_the_limit():
     m = primitives.torus(R=3, r=1, nu=4, nv=3, u_range=(0, 1.5), v_range=(0.2, 1.6))
     res = fair(CyclidicNet.natural(m), max_arc_angle=np.pi / 2)
     assert res.net.arc_angles().max() < np.pi / 2 + 1e-3
+
+
+from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from .test_net import random_net  # noqa: E402
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(st.integers(0, 2**32 - 1))
+def test_fair_never_increases_on_random_nets(seed):
+    net = random_net(seed, crease=True)
+    assume(net.arc_angles().max() < np.pi * 0.999)  # a start inside the arc limit
+    res = fair(net, starts=3)
+    assert res.energy_after <= res.energy_before * (1 + 1e-12)
+    assert measured_energy(res.net) == pytest.approx(res.energy_after, rel=1e-4)

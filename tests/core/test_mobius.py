@@ -65,3 +65,36 @@ def test_similarities_move_the_surface(move):
     P = net.patches.evaluate(T, T)
     Pm = np.c_[P.reshape(-1, 3), np.ones(P[..., 0].size)] @ M
     assert np.abs(Pm - moved.patches.evaluate(T, T).reshape(-1, 3)).max() < 1e-11
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_random_inversions_keep_circularity_and_commute_with_nets(seed):
+    rng = np.random.default_rng(seed)
+    m = primitives.torus(R=3, r=1, nu=4, nv=3, u_range=(0, 1.5), v_range=(0.2, 1.6))
+    c = rng.normal(size=3) * 4
+    if np.min(np.linalg.norm(m.vertices - c, axis=1)) < 0.5:
+        c = c + 6.0
+    k = float(rng.uniform(0.5, 10.0) * rng.choice([-1, 1]))
+    inv = invert_mesh(m, c, k)
+    assert inv.circularity_residuals().max() < 1e-10
+    net = CyclidicNet.natural(m)
+    try:
+        inv_net = invert_net(net, c, k)
+        rebuilt = inv_net.patches
+    except Exception as exc:  # an image patch through infinity is refused with a named face
+        from cyclidic_cad import PatchError
+        assert isinstance(exc, PatchError) and exc.face is not None
+        return
+    exact = invert_patches(net.patches, c, k)
+    scale = np.abs(exact.evaluate(T, T)).max()
+    assert np.abs(rebuilt.evaluate(T, T) - standard_form_eval(exact)).max() < 1e-9 * scale
+
+
+def standard_form_eval(ps):
+    from cyclidic_cad.patches import PatchSet
+    return PatchSet(standard_form(ps.homogeneous), ps.e, ps.f).evaluate(T, T)
