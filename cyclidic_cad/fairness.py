@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from .errors import CyclidicInputError
 from .frames import SWAP, Frame, Transport, _corner_left, _default_tangent, spherical_normal
@@ -134,6 +133,8 @@ def fair(net, *, include_tangent: bool = False, max_arc_angle: float = np.pi, st
     keeps the arcs below ``max_arc_angle``.  On meshes closed in a direction, only frames that
     close up are admissible; the closure mismatch is penalised too and the result is checked.
     """
+    from scipy.optimize import minimize  # imported here: scipy.optimize costs 0.3 s at import
+
     from .net import CyclidicNet
 
     mesh = net.mesh
