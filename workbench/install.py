@@ -55,6 +55,26 @@ def _ask_freecad(exe: str, env=None):
     return None
 
 
+def missing_modules(env=None, modules=("numpy", "scipy")) -> list | None:
+    """The modules the core needs that FreeCAD's own Python cannot import (asked from
+    ``freecadcmd``), or None when no ``freecadcmd`` answers.  Debian's ``freecad`` package
+    brings numpy but not scipy (``apt-get install python3-scipy``)."""
+    code = ("import importlib.util as u,sys; sys.__stdout__.write('CYCLIDIC_MISSING=' + ','.join(m for m in "
+            + repr(list(modules)) + " if u.find_spec(m) is None) + '\\n')")
+    for exe in ("freecadcmd", "FreeCADCmd", "freecad.cmd"):
+        path = shutil.which(exe)
+        if not path:
+            continue
+        try:
+            out = subprocess.run([path, "-c", code], capture_output=True, text=True, timeout=120, env=env).stdout
+        except (OSError, subprocess.SubprocessError):
+            continue
+        for line in out.splitlines():
+            if line.startswith("CYCLIDIC_MISSING="):
+                return [m for m in line.split("=", 1)[1].strip().split(",") if m]
+    return None
+
+
 def default_mod_dir(env=None) -> str:
     """FreeCAD's user ``Mod`` folder: from the running FreeCAD, else by asking ``freecadcmd``
     (``FreeCADCmd``, run with ``env``), else the platform default (0.20/1.0 layout)."""
@@ -140,6 +160,10 @@ def main(argv=None) -> int:
         print("removed" if uninstall(a.mod_dir) else "nothing to remove")
         return 0
     print(install(a.mod_dir, link=not a.copy))
+    missing = missing_modules()
+    if missing:
+        print(f"warning: FreeCAD's Python cannot import {', '.join(missing)}, which the workbench needs "
+              f"(Debian/Ubuntu: apt-get install {' '.join('python3-' + m for m in missing)})", file=sys.stderr)
     return 0
 
 

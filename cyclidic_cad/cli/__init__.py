@@ -303,6 +303,11 @@ def cmd_freecad_install(args, out):
         return 0
     target = mod.install(args.mod_dir, link=not args.copy)
     out.write(f"installed the FreeCAD workbench in {target}\n")
+    missing = mod.missing_modules()
+    if missing:
+        sys.stderr.write(f"cyclidic-cad: warning: FreeCAD's Python cannot import {', '.join(missing)}, which the "
+                         f"workbench needs (Debian/Ubuntu: apt-get install "
+                         f"{' '.join('python3-' + m for m in missing)})\n")
     return 0
 
 
