@@ -63,10 +63,10 @@ def test_report_invariants(built):
         assert abs(measured - c.angle) < 1e-9
     for a, b in zip(rep["crease_angles_rad"], claimed.claims.get("crease_angles_rad", [])):
         assert abs(a - b) < 1e-9
-    occ = np.array(rep["crease_angles_occ_rad"])
-    assert len(occ) == rep["crease_edges"]
-    if len(occ):
-        assert np.all(np.abs(np.abs(occ) - np.abs(occ[0])) < 1e-7 * 10) or len(spec.creases) > 1
+    # measured on the OCCT faces, edge by edge: as a multiset, each crease's angle once per edge
+    occ = np.sort(np.array(rep["crease_angles_occ_rad"]))
+    want = np.sort(np.concatenate([[c.angle] * len(c.edges) for c in spec.creases] or [np.zeros(0)]))
+    assert occ.shape == want.shape and np.all(np.abs(occ - want) < 1e-9)
     assert rep["panels"] == 2 * spec.mesh.n_faces
     assert rep["beams"] > rep["panels"] and rep["members"] == spec.mesh.n_edges
     assert rep["max_panel_planarity"] < 1e-9
