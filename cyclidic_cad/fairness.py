@@ -214,7 +214,6 @@ def natural_frame(mesh: QuadMesh, face: int = 0) -> Frame:
         raise CyclidicInputError(f"face {face} is not a face of the mesh", parameter="face")
     order = [face] + [f for f in range(mesh.n_faces) if f != face]
     val = mesh.valence
-    edges = mesh.edges
     for f in order[: min(len(order), 64)]:
         for k in range(4):
             a = int(mesh.faces[f, k])

@@ -266,9 +266,8 @@ class Transport:
         if np.any(bad):
             w = int(np.argmax(err))
             e = self.mesh.edges[inner[w]]
-            where = "around a closed loop of faces" if self.mesh.is_closed or self.mesh.n_faces > 0 else ""
             raise FrameClosureError(
-                f"the frame carried {where} does not come back to itself at edge {e[0]}-{e[1]} "
+                f"the frame carried around a loop of faces does not come back to itself at edge {e[0]}-{e[1]} "
                 f"(mismatch {err[w]:.3g} > {tol.frame:.3g}, {int(bad.sum())} edges); the mesh is not circular "
                 "there, the creases are inconsistent, or the seed frame does not fit the closed mesh",
                 edge=tuple(e))

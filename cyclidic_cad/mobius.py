@@ -119,7 +119,7 @@ def invert_patches(patches: PatchSet, centre, k: float) -> PatchSet:
     # translate by -c, invert x -> k x/|x|^2, translate by +c
     S1 = S - w[..., None] * c
     h1 = h - 2 * dot(S, np.broadcast_to(c, S.shape)) + w * sq(c)
-    S2, w2, h2 = S1, h1 / k, k * w
+    S2, w2 = S1, h1 / k  # (the new h = k w is not needed: the image is (S2, w2) moved back by +c)
     S3 = S2 + w2[..., None] * c
     out = np.concatenate([S3, w2[..., None]], axis=-1)
     out /= out[:, :1, :1, 3:4]  # one scale per patch: w00 = 1

@@ -12,13 +12,13 @@ from functools import cached_property
 
 import numpy as np
 
-from .creases import Crease, edge_angles
-from .errors import CyclidicInputError, MeshError
+from .creases import edge_angles
+from .errors import MeshError
 from .frames import Frame, Transport, corner_frames
 from .mesh import QuadMesh
 from .patches import PatchSet, cyclide_control_nets
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
-from .vectors import dot, unit
+from .vectors import dot
 
 __all__ = ["CyclidicNet"]
 

@@ -19,7 +19,7 @@ and patches through infinity are refused with the face named.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np

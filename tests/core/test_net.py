@@ -4,7 +4,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from cyclidic_cad import (CreaseError, Crease, CyclidicNet, Frame, FrameClosureError, FrameError, MeshError,
+from cyclidic_cad import (Crease, CyclidicNet, Frame, FrameClosureError, FrameError, MeshError,
                           NonCircularFaceError, PatchError, QuadMesh, SingularPatchError, primitives)
 from cyclidic_cad.patches import standard_form
 
