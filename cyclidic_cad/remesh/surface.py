@@ -1,0 +1,287 @@
+"""Smooth parametric surfaces that principal remeshing starts from.
+
+A :class:`Surface` is ``x(u, v)`` on a parameter rectangle, optionally trimmed to an *outline*
+polygon in the parameter plane (the part of the rectangle that is the designer's surface).  Every
+surface gives its first and second derivatives, which is all that principal directions need:
+
+* :class:`FunctionSurface` wraps a Python callable ``f(u, v) -> xyz`` (derivatives by
+  fourth-order central differences unless the callable supplies them);
+* :class:`BSplineSurface` is a (rational) tensor-product B-spline with exact derivatives (from a
+  STEP/IGES/BREP face through :mod:`cyclidic_cad.occ`, from FreeCAD's ``Part`` in the workbench,
+  or fitted to a mesh by :mod:`cyclidic_cad.remesh.fit`).
+
+>>> import numpy as np
+>>> s = FunctionSurface(lambda u, v: np.stack([u, v, u * v], -1), ((-1, 1), (-1, 1)))
+>>> d = s.derivatives(np.array([0.5]), np.array([0.25]))
+>>> np.round(d[0], 6).tolist()    # x, x_u, x_v, x_uu, x_uv, x_vv at (0.5, 0.25)
+[[0.5, 0.25, 0.125], [1.0, 0.0, 0.25], [0.0, 1.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import CyclidicInputError
+
+__all__ = ["Surface", "FunctionSurface", "BSplineSurface", "SurfaceError", "points_in_polygon"]
+
+
+class SurfaceError(CyclidicInputError):
+    """A surface that cannot be remeshed: bad domain, NaN values, singular parametrisation."""
+
+
+def points_in_polygon(p, polygon) -> np.ndarray:
+    """``(k,) bool``: which points ``p: (k, 2)`` lie inside ``polygon: (n, 2)`` (even-odd rule,
+    implicitly closed)."""
+    p = np.asarray(p, dtype=float).reshape(-1, 2)
+    q = np.asarray(polygon, dtype=float)
+    a, b = q, np.roll(q, -1, axis=0)
+    x, y = p[:, 0:1], p[:, 1:2]
+    cond = (a[None, :, 1] > y) != (b[None, :, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xi = a[None, :, 0] + (y - a[None, :, 1]) * (b[None, :, 0] - a[None, :, 0]) / (b[None, :, 1] - a[None, :, 1])
+    return (np.count_nonzero(cond & (x < xi), axis=1) % 2) == 1
+
+
+class Surface:
+    """A smooth surface ``x(u, v)`` on ``domain = ((u0, u1), (v0, v1))``.
+
+    Parameters
+    ----------
+    domain:
+        The parameter rectangle.
+    outline: (k, 2) float, optional
+        A polygon in the parameter plane bounding the part of the rectangle that belongs to the
+        surface (a trimmed face, the parameter image of a mesh's boundary).  ``None``: the whole
+        rectangle.
+    name:
+        Used in messages and reports.
+
+    Subclasses implement :meth:`derivatives`.
+    """
+
+    def __init__(self, domain, outline=None, name: str = "surface"):
+        d = np.asarray(domain, dtype=float)
+        if d.shape != (2, 2) or not np.all(np.isfinite(d)) or not np.all(d[:, 1] > d[:, 0]):
+            raise SurfaceError(f"domain must be ((u0, u1), (v0, v1)) with u0 < u1 and v0 < v1, got {domain!r}",
+                               parameter="domain")
+        self.domain = d
+        if outline is not None:
+            outline = np.asarray(outline, dtype=float)
+            if outline.ndim != 2 or outline.shape[1] != 2 or len(outline) < 3 or not np.all(np.isfinite(outline)):
+                raise SurfaceError("outline must be a polygon (k >= 3, 2) of finite parameter points",
+                                   parameter="outline")
+        self.outline = outline
+        self.name = name
+
+    # ------------------------------------------------------------------ evaluation
+    def derivatives(self, u, v) -> np.ndarray:
+        """``(k, 6, 3)``: ``x, x_u, x_v, x_uu, x_uv, x_vv`` at ``u, v: (k,)``."""
+        raise NotImplementedError
+
+    def points(self, u, v) -> np.ndarray:
+        """``(k, 3)`` surface points."""
+        return self.derivatives(u, v)[:, 0]
+
+    def normals(self, u, v) -> np.ndarray:
+        """``(k, 3)`` unit normals ``x_u x x_v / |x_u x x_v|``."""
+        d = self.derivatives(u, v)
+        n = np.cross(d[:, 1], d[:, 2])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    # ------------------------------------------------------------------ region
+    def inside(self, u, v) -> np.ndarray:
+        """``(k,) bool``: inside the rectangle and the outline."""
+        u = np.asarray(u, dtype=float)
+        v = np.asarray(v, dtype=float)
+        (u0, u1), (v0, v1) = self.domain
+        ok = (u >= u0) & (u <= u1) & (v >= v0) & (v <= v1)
+        if self.outline is not None:
+            ok &= points_in_polygon(np.stack([u, v], -1), self.outline).reshape(u.shape)
+        return ok
+
+    def boundary(self) -> np.ndarray:
+        """``(k, 2)``: the region's boundary polygon in the parameter plane."""
+        if self.outline is not None:
+            return self.outline
+        (u0, u1), (v0, v1) = self.domain
+        return np.array([[u0, v0], [u1, v0], [u1, v1], [u0, v1]])
+
+    def sample(self, n: int = 64):
+        """A regular ``n x n`` parameter grid over the domain: ``(u (n, n), v (n, n), inside (n, n))``."""
+        (u0, u1), (v0, v1) = self.domain
+        u, v = np.meshgrid(np.linspace(u0, u1, n), np.linspace(v0, v1, n), indexing="ij")
+        return u, v, self.inside(u.ravel(), v.ravel()).reshape(n, n)
+
+    def bounding_box(self, n: int = 64) -> np.ndarray:
+        """``(2, 3)``: min and max corner of the sampled region."""
+        u, v, ins = self.sample(n)
+        p = self.points(u[ins], v[ins])
+        return np.array([p.min(axis=0), p.max(axis=0)])
+
+    @property
+    def scale(self) -> float:
+        """The sampled region's bounding-box diagonal (the length unit of relative tolerances)."""
+        b = self.bounding_box()
+        return float(np.linalg.norm(b[1] - b[0]))
+
+    def area(self, n: int = 200) -> float:
+        """Area of the region: midpoint rule on an ``n x n`` grid of cells (cells whose centre is
+        inside count)."""
+        (u0, u1), (v0, v1) = self.domain
+        du, dv = (u1 - u0) / n, (v1 - v0) / n
+        uc, vc = np.meshgrid(u0 + du * (np.arange(n) + 0.5), v0 + dv * (np.arange(n) + 0.5), indexing="ij")
+        uc, vc = uc.ravel(), vc.ravel()
+        ins = self.inside(uc, vc)
+        d = self.derivatives(uc[ins], vc[ins])
+        return float(np.linalg.norm(np.cross(d[:, 1], d[:, 2]), axis=1).sum() * du * dv)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r}, domain={self.domain.tolist()})"
+
+
+class FunctionSurface(Surface):
+    """A surface given by a Python callable.
+
+    Parameters
+    ----------
+    function:
+        ``f(u, v) -> (k, 3)`` for parameter arrays ``u, v: (k,)``.  A callable that only takes
+        scalars is accepted too (it is called point by point).
+    domain, outline, name:
+        As for :class:`Surface`.
+    derivatives:
+        Optional ``g(u, v) -> (k, 6, 3)`` giving ``x, x_u, x_v, x_uu, x_uv, x_vv`` exactly.
+        Without it derivatives come from fourth-order central differences with step
+        ``step`` (default ``1e-3`` of each parameter range), which are accurate to about 1e-9 of
+        the surface's size for smooth functions.
+    """
+
+    def __init__(self, function, domain, outline=None, name: str = "function", derivatives=None,
+                 step: float | None = None):
+        super().__init__(domain, outline, name)
+        if not callable(function):
+            raise SurfaceError("function must be callable as f(u, v) -> xyz", parameter="function")
+        self.function = function
+        self._derivatives = derivatives
+        span = self.domain[:, 1] - self.domain[:, 0]
+        self.step = span * (1e-3 if step is None else step)
+
+    def _f(self, u, v) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        v = np.asarray(v, dtype=float)
+        try:
+            out = np.asarray(self.function(u, v), dtype=float)
+            if out.shape != u.shape + (3,):
+                raise ValueError
+        except (TypeError, ValueError):
+            out = np.array([np.asarray(self.function(float(a), float(b)), dtype=float).reshape(3)
+                            for a, b in zip(u.ravel(), v.ravel())]).reshape(u.shape + (3,))
+        if not np.all(np.isfinite(out)):
+            k = int(np.nonzero(~np.all(np.isfinite(out.reshape(-1, 3)), axis=1))[0][0])
+            raise SurfaceError(f"surface {self.name!r} is not finite at (u, v) = "
+                               f"({u.ravel()[k]:.6g}, {v.ravel()[k]:.6g})", parameter="function")
+        return out
+
+    def derivatives(self, u, v) -> np.ndarray:
+        u = np.atleast_1d(np.asarray(u, dtype=float))
+        v = np.atleast_1d(np.asarray(v, dtype=float))
+        if self._derivatives is not None:
+            return np.asarray(self._derivatives(u, v), dtype=float).reshape(len(u), 6, 3)
+        hu, hv = self.step
+        o = np.arange(-2, 3)
+        # 5 x 5 stencil of offsets (u + i hu, v + j hv), i, j in -2..2
+        U = u[:, None, None] + o[None, :, None] * hu
+        V = v[:, None, None] + o[None, None, :] * hv
+        U, V = np.broadcast_arrays(U, V)
+        F = self._f(U.reshape(-1), V.reshape(-1)).reshape(len(u), 5, 5, 3)
+        d1 = np.array([1.0, -8.0, 0.0, 8.0, -1.0]) / 12.0
+        d2 = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0
+        x = F[:, 2, 2]
+        xu = np.einsum("i,kic->kc", d1, F[:, :, 2]) / hu
+        xv = np.einsum("j,kjc->kc", d1, F[:, 2, :]) / hv
+        xuu = np.einsum("i,kic->kc", d2, F[:, :, 2]) / hu ** 2
+        xvv = np.einsum("j,kjc->kc", d2, F[:, 2, :]) / hv ** 2
+        xuv = np.einsum("i,j,kijc->kc", d1, d1, F) / (hu * hv)
+        return np.stack([x, xu, xv, xuu, xuv, xvv], axis=1)
+
+
+def _basis(knots, degree, x, nu):
+    """``(len(x), n)`` B-spline basis functions (derivative ``nu``) at ``x``."""
+    from scipy.interpolate import BSpline
+    n = len(knots) - degree - 1
+    return BSpline(knots, np.eye(n), degree, extrapolate=True)(x, nu)
+
+
+class BSplineSurface(Surface):
+    """A (rational) tensor-product B-spline surface with exact derivatives.
+
+    Parameters
+    ----------
+    poles: (nu, nv, 3) float
+        Control points.
+    weights: (nu, nv) float, optional
+        Positive weights (``None``: polynomial).
+    u_knots, v_knots: 1-D float
+        Full (non-decreasing) knot vectors, ``len = n + degree + 1``.
+    u_degree, v_degree:
+        Degrees.
+    outline, name:
+        As for :class:`Surface`; the domain is the knot vectors' valid range.
+    """
+
+    def __init__(self, poles, u_knots, v_knots, u_degree: int, v_degree: int, weights=None, outline=None,
+                 name: str = "bspline"):
+        P = np.asarray(poles, dtype=float)
+        tu = np.asarray(u_knots, dtype=float)
+        tv = np.asarray(v_knots, dtype=float)
+        pu, pv = int(u_degree), int(v_degree)
+        if P.ndim != 3 or P.shape[2] != 3 or not np.all(np.isfinite(P)):
+            raise SurfaceError("poles must be a finite (nu, nv, 3) array", parameter="poles")
+        if len(tu) != P.shape[0] + pu + 1 or len(tv) != P.shape[1] + pv + 1 or np.any(np.diff(tu) < 0) \
+                or np.any(np.diff(tv) < 0):
+            raise SurfaceError(f"knot vectors do not fit {P.shape[0]} x {P.shape[1]} poles of degree ({pu}, {pv})",
+                               parameter="knots")
+        W = np.ones(P.shape[:2]) if weights is None else np.asarray(weights, dtype=float)
+        if W.shape != P.shape[:2] or not np.all(W > 0):
+            raise SurfaceError("weights must be positive, one per pole", parameter="weights")
+        super().__init__(((tu[pu], tu[-pu - 1]), (tv[pv], tv[-pv - 1])), outline, name)
+        self.poles, self.weights = P, W
+        self.u_knots, self.v_knots, self.u_degree, self.v_degree = tu, tv, pu, pv
+        self.rational = weights is not None and not np.allclose(W, W.flat[0])
+
+    @classmethod
+    def from_knots_mults(cls, poles, u_knots, u_mults, v_knots, v_mults, u_degree, v_degree, weights=None, **kw):
+        """From distinct knots and multiplicities (OCCT's, FreeCAD's and COMPAS's vocabulary)."""
+        tu = np.repeat(np.asarray(u_knots, dtype=float), np.asarray(u_mults, dtype=int))
+        tv = np.repeat(np.asarray(v_knots, dtype=float), np.asarray(v_mults, dtype=int))
+        return cls(poles, tu, tv, u_degree, v_degree, weights, **kw)
+
+    @classmethod
+    def from_nurbs(cls, nurbs, **kw) -> "BSplineSurface":
+        """From a :class:`cyclidic_cad.patches.NurbsSurface` (e.g. a cyclide patch)."""
+        return cls.from_knots_mults(nurbs.points, nurbs.u_knots, nurbs.u_mults, nurbs.v_knots, nurbs.v_mults,
+                                    nurbs.u_degree, nurbs.v_degree, nurbs.weights, **kw)
+
+    def derivatives(self, u, v) -> np.ndarray:
+        (u0, u1), (v0, v1) = self.domain
+        u = np.clip(np.atleast_1d(np.asarray(u, dtype=float)), u0, u1)
+        v = np.clip(np.atleast_1d(np.asarray(v, dtype=float)), v0, v1)
+        H = np.concatenate([self.poles * self.weights[..., None], self.weights[..., None]], axis=-1)  # (nu, nv, 4)
+        Bu = [_basis(self.u_knots, self.u_degree, u, d) for d in range(3)]
+        Bv = [_basis(self.v_knots, self.v_degree, v, d) for d in range(3)]
+        nu, nv = H.shape[:2]
+        k = len(u)
+
+        def ev(a, b):
+            T = (Bu[a] @ H.reshape(nu, nv * 4)).reshape(k, nv, 4)
+            return np.einsum("kj,kjc->kc", Bv[b], T)
+
+        A, Au, Av, Auu, Auv, Avv = ev(0, 0), ev(1, 0), ev(0, 1), ev(2, 0), ev(1, 1), ev(0, 2)
+        w, wu, wv, wuu, wuv, wvv = (X[:, 3:] for X in (A, Au, Av, Auu, Auv, Avv))
+        x = A[:, :3] / w
+        xu = (Au[:, :3] - wu * x) / w
+        xv = (Av[:, :3] - wv * x) / w
+        xuu = (Auu[:, :3] - 2 * wu * xu - wuu * x) / w
+        xvv = (Avv[:, :3] - 2 * wv * xv - wvv * x) / w
+        xuv = (Auv[:, :3] - wu * xv - wv * xu - wuv * x) / w
+        return np.stack([x, xu, xv, xuu, xuv, xvv], axis=1)
