@@ -13,6 +13,7 @@ of the thing it belongs to (a face's circle radius, a quad's diameter) before it
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 __all__ = ["Tolerance", "DEFAULT_TOLERANCE"]
@@ -39,6 +40,20 @@ class Tolerance:
         anything below is treated as non-positive and split or refused.
     max_split_depth:
         How many times a patch may be halved (per direction) to make its weights positive.
+    umbilic:
+        Mesh diagnostics (:mod:`cyclidic_cad.analysis`): a vertex is umbilic (its principal
+        directions are unreliable) where ``|k1 - k2| <= umbilic * max(|k1|, |k2|, 1 / size)``,
+        ``size`` the mesh's bounding-box diagonal (so flat regions count as umbilic too).
+    fold:
+        A quad is folded (a bow-tie, or a non-convex dart) when, projected on its best-fit plane,
+        its corners turn both ways: some corner's signed turning sine above ``fold`` and another's
+        below ``-fold`` (the sine of the angle between consecutive sides, relative to the plane).
+    principal_angle:
+        Radians.  Mesh diagnostics: median angle between the mesh polylines and the principal
+        curvature directions above which a mesh is reported as not following curvature lines.
+    corner_angle:
+        Radians.  Mesh diagnostics: a face whose corner angles differ from 90 degrees by more than
+        this is reported (circular faces far from rectangles bend the net's arcs strongly).
     """
 
     circularity: float = 1e-9
@@ -47,6 +62,10 @@ class Tolerance:
     angle: float = 1e-9
     weight: float = 1e-9
     max_split_depth: int = 3
+    umbilic: float = 0.05
+    fold: float = 1e-6
+    principal_angle: float = math.radians(10.0)
+    corner_angle: float = math.radians(30.0)
 
     def with_(self, **changes) -> "Tolerance":
         """A copy with some fields changed: ``tol.with_(circularity=1e-6)``."""
