@@ -20,7 +20,34 @@ from .patches import PatchSet, cyclide_control_nets
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
 from .vectors import dot
 
-__all__ = ["CyclidicNet"]
+__all__ = ["CyclidicNet", "irregular_vertices", "irregular_message"]
+
+
+def irregular_vertices(mesh: QuadMesh) -> tuple[np.ndarray, np.ndarray]:
+    """Interior vertices whose valence is not 4 (a cyclidic net allows none).
+
+    Returns ``(vertices (k,) int, valences (k,) int)`` in increasing vertex order; vertices on
+    the boundary and vertices no face uses are not counted.
+    """
+    interior = np.ones(mesh.n_vertices, dtype=bool)
+    interior[mesh.boundary_vertices] = False
+    used = np.zeros(mesh.n_vertices, dtype=bool)
+    used[mesh.faces.reshape(-1)] = True
+    bad = np.nonzero(interior & used & (mesh.valence != 4))[0]
+    return bad, mesh.valence[bad]
+
+
+def irregular_message(vertices, valences, shown: int = 10) -> str:
+    """One line naming the irregular interior vertices: their count, the first ``shown`` with
+    their valences, and how many of each valence there are."""
+    vertices, valences = np.asarray(vertices), np.asarray(valences)
+    k = len(vertices)
+    listed = ", ".join(f"{int(v)} (valence {int(d)})" for v, d in zip(vertices[:shown], valences[:shown]))
+    more = f", ... and {k - shown} more" if k > shown else ""
+    kinds = ", ".join(f"{int(c)} of valence {int(d)}" for d, c in zip(*np.unique(valences, return_counts=True)))
+    head = (f"interior vertex {listed} is irregular" if k == 1
+            else f"{k} interior vertices are irregular ({kinds}): {listed}{more}")
+    return head + "; every interior vertex of a cyclidic net must have valence 4"
 
 
 class CyclidicNet:
@@ -55,15 +82,14 @@ class CyclidicNet:
         self.frame = frame
         self.creases = tuple(creases)
         self.tol = tol
-        mesh.validate(tol, circular=True)
-        interior = np.ones(mesh.n_vertices, dtype=bool)
-        interior[mesh.boundary_vertices] = False
-        used = np.zeros(mesh.n_vertices, dtype=bool)
-        used[mesh.faces.reshape(-1)] = True
-        bad = np.nonzero(interior & used & (mesh.valence != 4))[0]
+        mesh.validate(tol)
+        bad, val = irregular_vertices(mesh)
         if bad.size:
-            raise MeshError(f"interior vertex {bad[0]} has valence {mesh.valence[bad[0]]}; every interior vertex of a"
-                            " cyclidic net must have valence 4", vertex=bad[0])
+            # topology first: no vertex motion (circularize) can repair it
+            err = MeshError(irregular_message(bad, val), vertex=bad[0])
+            err.vertices = bad
+            raise err
+        mesh.validate(tol, circular=True)
         self.edge_angle, self.crease_of_edge = edge_angles(mesh, self.creases, tol)
         self.seed_matrix = frame.matrix(mesh, tol)
         self.transport = Transport(mesh, frame.face, frame.corner(mesh), self.edge_angle)

@@ -1,4 +1,6 @@
 """Cyclidic nets: frame transport, shared boundaries, G1, creases — on independent truths."""
+import re
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
@@ -343,3 +345,39 @@ def test_patch_standard_form_is_unique():
     i = np.arange(3)
     Q2 = Q * (s * rho ** i[:, None] * sig ** i[None, :])[None, :, :, None]
     assert np.abs(standard_form(Q2) - Q).max() < 1e-12
+
+
+def _fan(n_quads, centre):
+    """A flat polygon of ``2 n_quads`` sides cut into ``n_quads`` quads around its centre: the
+    centre is an interior vertex of valence ``n_quads``, all others are on the boundary."""
+    a = np.linspace(0, 2 * np.pi, 2 * n_quads, endpoint=False)
+    pts = np.vstack([[0.0, 0.0, 0.0], np.stack([np.cos(a), np.sin(a), 0 * a], 1)]) + centre
+    faces = [[0, 1 + 2 * k, 1 + (2 * k + 1) % (2 * n_quads), 1 + (2 * k + 2) % (2 * n_quads)]
+             for k in range(n_quads)]
+    return pts, np.array(faces)
+
+
+def test_every_irregular_interior_vertex_is_listed():
+    # eight valence-3 fans and four valence-5 fans side by side: twelve irregular interior vertices,
+    # the fan centres, whose indices are known by construction
+    pts, faces, centres = [], [], []
+    off = 0
+    for i, k in enumerate([3, 5, 3, 3, 5, 3, 3, 5, 3, 3, 5, 3]):
+        p, f = _fan(k, [3.0 * i, 0.0, 0.0])
+        pts.append(p)
+        faces.append(f + off)
+        centres.append((off, k))
+        off += len(p)
+    mesh = QuadMesh(np.vstack(pts), np.vstack(faces))
+    with pytest.raises(MeshError) as ei:
+        CyclidicNet(mesh, Frame(0, 0, [0, 0, 1]))   # refused for topology before circularity
+    e = ei.value
+    msg = str(e)
+    assert e.vertex == centres[0][0]
+    np.testing.assert_array_equal(e.vertices, [c for c, _ in centres])
+    assert msg.startswith("12 interior vertices are irregular (8 of valence 3, 4 of valence 5)")
+    for c, k in centres[:10]:
+        assert re.search(rf"(?<!\d){c} \(valence {k}\)", msg)
+    for c, k in centres[10:]:
+        assert not re.search(rf"(?<!\d){c} \(valence", msg)
+    assert "and 2 more" in msg
