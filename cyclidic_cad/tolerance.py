@@ -54,6 +54,12 @@ class Tolerance:
     corner_angle:
         Radians.  Mesh diagnostics: a face whose corner angles differ from 90 degrees by more than
         this is reported (circular faces far from rectangles bend the net's arcs strongly).
+    fair_converged:
+        :func:`~cyclidic_cad.fairness.fair` stops polishing a minimum when the Newton step's
+        predicted decrease is below this fraction of the energy.
+    fair_distinct:
+        Radians.  Two minima found by :func:`~cyclidic_cad.fairness.fair` whose seed frames
+        differ by less than this rotation angle are the same minimum.
     """
 
     circularity: float = 1e-9
@@ -62,6 +68,8 @@ class Tolerance:
     angle: float = 1e-9
     weight: float = 1e-9
     max_split_depth: int = 3
+    fair_converged: float = 1e-13
+    fair_distinct: float = 1e-3
     umbilic: float = 0.05
     fold: float = 1e-6
     principal_angle: float = math.radians(10.0)
