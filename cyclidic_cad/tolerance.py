@@ -51,6 +51,11 @@ class Tolerance:
     principal_angle:
         Radians.  Mesh diagnostics: median angle between the mesh polylines and the principal
         curvature directions above which a mesh is reported as not following curvature lines.
+    twist:
+        Radians.  Mesh diagnostics: median normal twist per edge (geodesic torsion times edge
+        length, ``(k1 - k2) / 2 * |sin 2 theta| * length`` for an edge ``theta`` off the principal
+        directions) above which polylines off the principal directions are a problem (below it
+        the surface is too close to umbilic for the misalignment to matter much).
     corner_angle:
         Radians.  Mesh diagnostics: a face whose corner angles differ from 90 degrees by more than
         this is reported (circular faces far from rectangles bend the net's arcs strongly).
@@ -73,6 +78,7 @@ class Tolerance:
     umbilic: float = 0.05
     fold: float = 1e-6
     principal_angle: float = math.radians(10.0)
+    twist: float = math.radians(2.0)
     corner_angle: float = math.radians(30.0)
 
     def with_(self, **changes) -> "Tolerance":
