@@ -10,5 +10,7 @@ irregular vertices, and what a cyclidic net on the mesh will run into.
 Pure numpy/scipy (runs in FreeCAD's Python).
 """
 from .curvature import Curvature, edge_deviation, principal_curvatures
+from .quads import MeshDiagnosis, corner_angles, corner_turns, diagnose, folded_quads
 
-__all__ = ["Curvature", "principal_curvatures", "edge_deviation"]
+__all__ = ["Curvature", "principal_curvatures", "edge_deviation", "MeshDiagnosis", "diagnose", "corner_angles",
+           "corner_turns", "folded_quads"]

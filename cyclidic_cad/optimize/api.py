@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from ..analysis.quads import corner_angles, folded_quads, name_some
 from ..errors import CyclidicInputError
 from ..mesh import QuadMesh
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -71,7 +72,8 @@ class OptimizeResult:
         How far each vertex moved, in the mesh's units.
     converged:
         ``True`` when every face residual is ``<= target`` (and, conical, every vertex residual
-        ``<= angle_target``).
+        ``<= angle_target``) and no face of the result is a bow-tie (self-crossing or folded quad,
+        :func:`cyclidic_cad.analysis.folded_quads` with ``tol.fold``).
     iterations:
         Levenberg–Marquardt iterations (accepted or not).
     worst_faces: ``(k,) int``
@@ -80,6 +82,14 @@ class OptimizeResult:
         Conical mode: vertices above the angle target, worst first (at most 20).
     message:
         One line saying what happened (and where it failed).
+    folded_faces: ``(k,) int``
+        Faces of the result that are bow-ties (self-crossing) or folded (non-convex), in index
+        order; any makes ``converged`` false.
+    max_corner_deviation_deg:
+        Largest ``|corner angle - 90|`` (degrees) over the faces of the result: how far the faces
+        are from rectangles (large values mean strongly bent arcs in the net).
+    worst_corner_face:
+        The face where that deviation is largest.
     """
 
     mesh: QuadMesh
@@ -96,6 +106,9 @@ class OptimizeResult:
     angle_target: float
     mean_edge: float
     history: list = field(default_factory=list, repr=False)
+    folded_faces: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    max_corner_deviation_deg: float = float("nan")
+    worst_corner_face: int = -1
 
     @property
     def max_residual(self) -> float:
@@ -112,6 +125,8 @@ class OptimizeResult:
             where = {}
             if len(self.worst_faces):
                 where["face"] = int(self.worst_faces[0])
+            elif len(self.folded_faces):
+                where["face"] = int(self.folded_faces[0])
             elif len(self.worst_vertices):
                 where["vertex"] = int(self.worst_vertices[0])
             raise ConvergenceError(self.message, result=self, **where)
@@ -449,21 +464,38 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
     bad_v = np.nonzero(vr > angle_target)[0] if len(cverts) else np.zeros(0, dtype=np.int64)
     worst_v = bad_v[np.argsort(-vr[bad_v], kind="stable")][:20]
     label = {"circular": "circularity", "planar": "planarity", "conical": "planarity"}[mode]
-    if ok:
+    # bow-ties are never a solution: four points on a circle (or in a plane) in crossing order
+    # satisfy the constraints exactly but give no patch
+    folded = np.nonzero(folded_quads(out.quads, tol))[0]
+    cdev = np.abs(np.degrees(corner_angles(out.quads)) - 90.0).max(axis=1)
+    worst_corner = int(np.argmax(cdev))
+    corner_note = f"max corner deviation {cdev[worst_corner]:.1f} deg from 90 (face {worst_corner})"
+    fold_note = (f"{len(folded)} faces are bow-ties (self-crossing or folded quads): faces {name_some(folded)}; "
+                 "meshes whose polylines run far off the principal curvature directions fold this way "
+                 "(cyclidic_cad.analysis.diagnose on the input tells)")
+    if ok and not len(folded):
         msg = (f"{mode}: converged in {it} iterations; max {label} residual {fr.max():.2e} <= {target:.1e}, "
-               f"max displacement {disp.max() / L:.3g} mean edges")
+               f"max displacement {disp.max() / L:.3g} mean edges, {corner_note}")
     else:
-        parts = [f"{mode}: NOT converged after {it} iterations ({stop_reason})"]
+        parts = [f"{mode}: NOT converged after {it} iterations ("
+                 + (stop_reason if not ok else f"every {label} residual <= {target:.1e}, but the result has folded faces")
+                 + ")"]
+        if len(folded):
+            parts.append(fold_note)
         if len(worst_f):
             parts.append(f"{len(bad_f)} faces above {label} target {target:.1e}, worst face {int(worst_f[0])} "
                          f"({fr[worst_f[0]]:.2e}); worst faces {worst_f[:5].tolist()}")
         if len(worst_v):
             parts.append(f"{len(bad_v)} vertices above angle target {angle_target:.1e}, worst vertex "
                          f"{int(worst_v[0])} ({vr[worst_v[0]]:.2e} rad)")
+        parts.append(corner_note)
         msg = "; ".join(parts)
+        ok = False
     res = OptimizeResult(mesh=out, residuals=fr, vertex_residuals=vr, displacements=disp, converged=ok,
                          iterations=it, worst_faces=worst_f, worst_vertices=worst_v, message=msg, mode=mode,
-                         target=target, angle_target=angle_target, mean_edge=L, history=history)
+                         target=target, angle_target=angle_target, mean_edge=L, history=history,
+                         folded_faces=folded, max_corner_deviation_deg=float(cdev[worst_corner]),
+                         worst_corner_face=worst_corner)
     if raise_on_failure:
         res.raise_if_failed()
     return res

@@ -21,14 +21,16 @@ def _coplanarity(q):
 WAVY = lambda x, y: 0.3 * np.sin(2 * x) * np.cos(1.5 * y) + 0.2 * x * y  # noqa: E731
 
 
-@pytest.mark.parametrize("make", [
-    lambda: noisy(primitives.torus(nu=12, nv=8), 0.05),
-    lambda: catmull_clark(height_grid(WAVY)),
+@pytest.mark.parametrize("make,options", [
+    (lambda: noisy(primitives.torus(nu=12, nv=8), 0.05), {}),
+    # held to the input points: sliding over the wavy surface (the default tangential=0.1) folds
+    # six faces into bow-ties and darts, which is reported (tests/optimize/test_folded.py)
+    (lambda: catmull_clark(height_grid(WAVY)), dict(tangential=1.0)),
 ])
-def test_planarize(make):
+def test_planarize(make, options):
     m = make()
     assert _coplanarity(m.quads).max() > 1e-3
-    res = planarize(m)
+    res = planarize(m, **options)
     assert res.converged, res.message
     assert _coplanarity(res.mesh.quads).max() < 1e-10
     assert res.mesh.planarity_residuals().max() < 1e-10
@@ -39,7 +41,7 @@ def test_planarize(make):
 def test_planarize_moves_less_than_circularize():
     """Planarity is one condition per face, circularity two: the planar result is closer."""
     m = catmull_clark(height_grid(WAVY))
-    p, c = planarize(m), optimize(m, "circular")
+    p, c = planarize(m, tangential=1.0), optimize(m, "circular", tangential=1.0)
     assert p.converged and c.converged
     assert p.displacements.mean() < c.displacements.mean()
 
