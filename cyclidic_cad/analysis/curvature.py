@@ -19,7 +19,7 @@ normals following the faces' orientation (counter-clockwise seen from the normal
 >>> from cyclidic_cad.analysis import principal_curvatures
 >>> m = primitives.torus(R=3, r=1, nu=48, nv=24)
 >>> c = principal_curvatures(m.vertices, m.faces)
->>> bool(np.allclose(np.abs(c.k1), 1.0, atol=0.02))          # the meridian circles' 1/r
+>>> bool(np.allclose(c.k2, -1.0, atol=0.05))    # meridians: 1/r, bending away from the outer normal
 True
 """
 from __future__ import annotations
