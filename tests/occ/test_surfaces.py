@@ -406,3 +406,17 @@ def test_bad_input():
     import cadquery as cq
     with pytest.raises(CyclidicInputError, match="6 faces"):
         surface_from_shape(cq.Workplane().box(1, 1, 1).val().wrapped)
+
+
+def test_periodic_bspline_face_across_the_seam_is_segmented():
+    """A face on a periodic B-spline (a whole torus through GeomConvert) whose range crosses the
+    B-spline's periodic origin: cut to the face by knot insertion, parameters kept."""
+    bs = GeomConvert.SurfaceToBSplineSurface_s(Geom_ToroidalSurface(TORUS_AXIS, R, r))
+    assert bs.IsUPeriodic() and bs.IsVPeriodic()
+    face = BRepBuilderAPI_MakeFace(bs, -0.5, 0.7, 2.0, 4.0, 1e-7).Face()
+    s = surface_from_shape(face)
+    u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
+    assert np.allclose(s.domain, [[u0, u1], [v0, v1]])
+    assert s.outline is None
+    assert_same_evaluation(s, face)
+    assert_on_original(s, face)
