@@ -188,20 +188,24 @@ class FunctionSurface(Surface):
         if self._derivatives is not None:
             return np.asarray(self._derivatives(u, v), dtype=float).reshape(len(u), 6, 3)
         hu, hv = self.step
-        o = np.arange(-2, 3)
-        # 5 x 5 stencil of offsets (u + i hu, v + j hv), i, j in -2..2
-        U = u[:, None, None] + o[None, :, None] * hu
-        V = v[:, None, None] + o[None, None, :] * hv
-        U, V = np.broadcast_arrays(U, V)
-        F = self._f(U.reshape(-1), V.reshape(-1)).reshape(len(u), 5, 5, 3)
-        d1 = np.array([1.0, -8.0, 0.0, 8.0, -1.0]) / 12.0
-        d2 = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0
-        x = F[:, 2, 2]
-        xu = np.einsum("i,kic->kc", d1, F[:, :, 2]) / hu
-        xv = np.einsum("j,kjc->kc", d1, F[:, 2, :]) / hv
-        xuu = np.einsum("i,kic->kc", d2, F[:, :, 2]) / hu ** 2
-        xvv = np.einsum("j,kjc->kc", d2, F[:, 2, :]) / hv ** 2
-        xuv = np.einsum("i,j,kijc->kc", d1, d1, F) / (hu * hv)
+        # 17 points: the centre, +-1 and +-2 steps along u and along v (fourth-order first and
+        # second derivatives), and the four diagonal corners at 1 and at 2 steps (the mixed
+        # derivative, Richardson-extrapolated to fourth order)
+        o = np.array([[0, 0], [-2, 0], [-1, 0], [1, 0], [2, 0], [0, -2], [0, -1], [0, 1], [0, 2],
+                      [1, 1], [1, -1], [-1, 1], [-1, -1], [2, 2], [2, -2], [-2, 2], [-2, -2]], dtype=float)
+        U = (u[:, None] + o[None, :, 0] * hu).reshape(-1)
+        V = (v[:, None] + o[None, :, 1] * hv).reshape(-1)
+        F = self._f(U, V).reshape(len(u), len(o), 3)
+        x = F[:, 0]
+        d1 = np.array([1.0, -8.0, 8.0, -1.0]) / 12.0           # at -2, -1, +1, +2
+        d2 = np.array([-1.0, 16.0, 16.0, -1.0]) / 12.0
+        xu = np.einsum("i,kic->kc", d1, F[:, 1:5]) / hu
+        xv = np.einsum("i,kic->kc", d1, F[:, 5:9]) / hv
+        xuu = (np.einsum("i,kic->kc", d2, F[:, 1:5]) - 2.5 * x) / hu ** 2
+        xvv = (np.einsum("i,kic->kc", d2, F[:, 5:9]) - 2.5 * x) / hv ** 2
+        m1 = (F[:, 9] - F[:, 10] - F[:, 11] + F[:, 12]) / (4 * hu * hv)
+        m2 = (F[:, 13] - F[:, 14] - F[:, 15] + F[:, 16]) / (16 * hu * hv)
+        xuv = (4.0 * m1 - m2) / 3.0
         return np.stack([x, xu, xv, xuu, xuv, xvv], axis=1)
 
 

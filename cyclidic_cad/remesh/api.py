@@ -1,0 +1,180 @@
+"""From a surface (or a mesh of one) to a cyclidic net along its curvature lines.
+
+:func:`remesh` runs the whole chain and times each stage:
+
+1. *surface*: a :class:`~cyclidic_cad.remesh.surface.Surface` as given, or a smooth B-spline
+   fitted to a polygon mesh (:func:`cyclidic_cad.remesh.fit.fit_surface`);
+2. *principal mesh*: curvature lines traced and crossed (:func:`principal_mesh`);
+3. *circularize*: every quad moved onto a circle with the vertices held near their places on the
+   surface (a principal mesh is circular up to its discretisation, so the moves are small); a
+   result with folded quads is never accepted;
+4. *frame*: the seed frame whose transported frames best match the surface's normals and
+   principal directions (:func:`cyclidic_cad.remesh.frame.fit_frame`, exact);
+5. *net* and *deviation*: the cyclidic net and its distance from the input, both ways.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import FrameClosureError
+from ..net import CyclidicNet
+from ..tolerance import DEFAULT_TOLERANCE, Tolerance
+from .deviation import Deviation, deviation
+from .frame import fit_frame, target_corner_frames
+from .mesher import PrincipalMesh, RemeshError, corner_angles, principal_mesh
+from .surface import Surface
+
+__all__ = ["RemeshResult", "remesh", "as_surface"]
+
+
+@dataclass
+class RemeshResult:
+    """Everything :func:`remesh` made.
+
+    Attributes
+    ----------
+    principal: PrincipalMesh
+        The quad mesh along the curvature lines, vertices on the surface.
+    mesh: QuadMesh
+        The circular mesh the net is built on.
+    net: CyclidicNet
+        The net, its frame fitted to the surface.
+    deviation: Deviation
+        Distances between the net and the input.
+    optimize:
+        The :class:`~cyclidic_cad.optimize.OptimizeResult` of the circularization.
+    frame_rms_deg: float
+        Root-mean-square angle between the net's corner normals and the surface normals.
+    timings: dict
+        Seconds per stage.
+    """
+
+    surface: Surface
+    principal: PrincipalMesh
+    mesh: object
+    net: CyclidicNet
+    deviation: Deviation
+    optimize: object
+    frame_rms_deg: float
+    fitted: object = None
+    timings: dict = field(default_factory=dict)
+
+    def report(self) -> dict:
+        """A JSON-able summary (what the CLI writes)."""
+        pm = self.principal
+        e = pm.edge_length_range
+        return {
+            "surface": self.surface.name,
+            "target_edge": pm.target,
+            "faces": int(self.mesh.n_faces), "vertices": int(self.mesh.n_vertices),
+            "lines": list(pm.lines),
+            "coverage": pm.coverage,
+            "edge_length_min": e[0], "edge_length_max": e[1],
+            "max_corner_error_deg_before_circularize": pm.max_corner_error_deg,
+            "max_corner_error_deg": float(np.degrees(np.abs(corner_angles(self.mesh.quads) - np.pi / 2)).max()),
+            "circularize_max_displacement": float(self.optimize.max_displacement),
+            "circularize_max_residual": float(self.optimize.max_residual),
+            "frame_rms_deg": self.frame_rms_deg,
+            "singular_patches": int(np.count_nonzero(self.net.patches.singular)),
+            "umbilic_stops": int(len(pm.umbilics)),
+            "deviation": self.deviation.as_dict(),
+            "fit": None if self.fitted is None else self.fitted.report(),
+            "timings_s": dict(self.timings),
+        }
+
+
+def as_surface(source, *, tol: Tolerance = DEFAULT_TOLERANCE):
+    """``(surface, fitted)``: a :class:`Surface` is returned as is; a polygon mesh (or a path
+    to one) is fitted with :func:`cyclidic_cad.remesh.fit.fit_surface` (``fitted`` is then the
+    :class:`~cyclidic_cad.remesh.fit.FittedSurface`)."""
+    if isinstance(source, Surface):
+        return source, None
+    from .fit import fit_surface
+    from .polymesh import PolygonMesh
+    if isinstance(source, str):
+        from .readers import read_mesh
+        source = read_mesh(source)
+    if not isinstance(source, PolygonMesh):
+        from ..mesh import QuadMesh
+        if isinstance(source, QuadMesh):
+            source = PolygonMesh(source.vertices, list(source.faces))
+        else:
+            raise RemeshError(f"cannot remesh a {type(source).__name__}: give a Surface, a PolygonMesh, a QuadMesh "
+                              "or a mesh file", parameter="source")
+    fitted = fit_surface(source, tol=tol)
+    return fitted.surface, fitted
+
+
+def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance = DEFAULT_TOLERANCE,
+           closeness: float = 0.1, samples: int = 4) -> RemeshResult:
+    """Remesh ``source`` along its curvature lines into a cyclidic net.
+
+    Parameters
+    ----------
+    source:
+        A :class:`~cyclidic_cad.remesh.surface.Surface` (a callable, a B-spline face), a
+        :class:`~cyclidic_cad.remesh.polymesh.PolygonMesh` / :class:`~cyclidic_cad.mesh.QuadMesh`
+        (any faces: it is fitted by a smooth surface first) or the path of a mesh file.
+    target, counts:
+        Edge length (input units) or ``(nu, nv)`` faces along the central curvature lines.
+    tol:
+        The library tolerance (``tol.umbilic`` decides where lines stop, ``tol.circularity`` the
+        circularization target).
+    closeness:
+        Weight holding vertices to their places on the surface during circularization.
+    samples:
+        Samples per patch and direction for the deviation.
+
+    Raises
+    ------
+    RemeshError
+        Naming what failed: no quad inside the region, an umbilic surface, a circularization that
+        folds quads, a net with singular patches.
+    """
+    from ..optimize import circularize
+    T = {}
+    t0 = time.perf_counter()
+    surface, fitted = as_surface(source, tol=tol)
+    T["fit"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    pm = principal_mesh(surface, target, counts, tol=tol)
+    T["principal_mesh"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    # As circular as the solver can make it (target 1e-3 tol.circularity): the frame carried around
+    # a loop of faces turns by about the sum of the enclosed faces' residuals, and the net checks
+    # that against tol.frame.  The solver may stop at its precision floor above that target:
+    # what counts is that the net can be built (checked below), not the solver's flag.
+    opt = circularize(pm.mesh, tol=tol, closeness=closeness, tangential=1.0, fairness=0.0,
+                      target=1e-3 * tol.circularity)
+    T["circularize"] = time.perf_counter() - t0
+    folded = getattr(opt, "folded_faces", None)
+    if (folded is not None and len(folded)) or not (opt.max_residual <= tol.circularity):
+        raise RemeshError(f"the principal mesh of {surface.name!r} ({pm.mesh.n_faces} quads) could not be made "
+                          f"circular: {opt.message}", parameter="target")
+    mesh = opt.mesh
+    t0 = time.perf_counter()
+    targets = target_corner_frames(mesh, pm.normals, pm.directions)
+    frame, rms = fit_frame(mesh, targets)
+    try:
+        net = CyclidicNet(mesh, frame, (), tol)
+    except FrameClosureError as exc:
+        raise RemeshError(f"the circularized principal mesh of {surface.name!r} ({mesh.n_faces} quads, worst face "
+                          f"residual {opt.max_residual:.2g}) does not carry one frame consistently: {exc}; a coarser "
+                          f"target, or a looser Tolerance(frame=...) for very large meshes", edge=exc.edge) from exc
+    sing = np.nonzero(net.patches.singular)[0]
+    T["net"] = time.perf_counter() - t0
+    if len(sing):
+        raise RemeshError(f"{len(sing)} patches of the remeshed net are singular (first: face {int(sing[0])}); the "
+                          "curvature lines there meet an umbilic or the density is too low: choose a smaller target",
+                          face=int(sing[0]))
+    t0 = time.perf_counter()
+    ref = None
+    if fitted is not None:
+        ref = (fitted.mesh.vertices, fitted.mesh.triangles())
+    dev = deviation(net, surface, pm.uv, ref, samples=samples)
+    T["deviation"] = time.perf_counter() - t0
+    T["total"] = sum(T.values())
+    return RemeshResult(surface, pm, mesh, net, dev, opt, float(np.degrees(rms)), fitted, T)
