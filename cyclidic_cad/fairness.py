@@ -630,8 +630,11 @@ def _newton(terms: _Terms, arcs: _Terms, closure: _Closure, chart, R, maxiter: i
         if norm_dy > 0.5:  # a trust radius of 0.5 rad
             dy *= 0.5 / norm_dy
         pred = -float(gy @ dy + 0.5 * dy @ (Hy @ dy)) if norm_dy <= 0.5 else -float(gy @ dy)
-        if pred <= tol.fair_converged * max(abs(f), 1e-9 * terms.scale, 1e-300):
+        size = max(abs(f), 1e-9 * terms.scale, 1e-300)
+        if norm_dy <= tol.fair_converged or pred <= 1e-20 * size:
             break
+        # deep in the quadratic regime the energy's rounding hides the decrease: take Newton's step
+        quadratic = pred <= 1e-10 * size and norm_dy < 1e-4
         t, accepted = 1.0, False
         while t > 1e-8:
             Rn = chart.retract(R, T @ (t * dy))
@@ -639,7 +642,7 @@ def _newton(terms: _Terms, arcs: _Terms, closure: _Closure, chart, R, maxiter: i
                 Rn = closure.correct(Rn, chart)
             if Rn is not None and arcs.ok(Rn):
                 fn = terms.energy(Rn)
-                if fn <= f + 1e-4 * t * float(gy @ dy):
+                if fn <= f + 1e-4 * t * float(gy @ dy) or (quadratic and fn <= f + 1e-12 * size):
                     accepted = True
                     break
             t *= 0.5
@@ -714,6 +717,41 @@ def _patch_state(mesh, tr, R, tol):
         return False, -1
 
 
+def _scan(terms, arcs, closure, chart, include_tangent, n_samples, starts, c_lo):
+    """Scan ``n_samples`` frames; the best admissible one of each neighbourhood, lowest first."""
+    if include_tangent:
+        cand = _super_fibonacci(n_samples)
+    else:
+        cand, okc = chart.seeds(_fibonacci_sphere(n_samples))
+        cand = cand[okc]
+    if closure.active:  # the closing set has fewer dimensions: fewer samples cover it
+        cand, okc = closure.project(cand[::4], chart)
+        cand = cand[okc]
+    n_scanned = len(cand)
+    val = terms.scan(cand) if len(cand) else np.zeros(0)
+    order = np.argsort(val)
+    spacing = (8 * np.pi ** 2 / max(n_scanned, 1)) ** (1 / 3) if include_tangent else \
+        math.sqrt(4 * np.pi / max(n_scanned, 1))
+    # walk the candidates from the lowest model energy, checking the arcs exactly, and keep
+    # the best admissible candidate of each neighbourhood (1.5 sample spacings)
+    seeds, checked, n_ok, first_ok = [], 0, 0, None
+    for i in range(0, len(order), 512):
+        idx = order[i:i + 512]
+        checked += len(idx)
+        idx = idx[arcs.min_cos(cand[idx]) > c_lo]
+        n_ok += len(idx)
+        if first_ok is None and len(idx):
+            first_ok = idx[0]
+        for j in idx:
+            if not seeds or _rotation_angle(cand[j][None], np.array(seeds)).min() > 1.5 * spacing:
+                seeds.append(cand[j])
+                if len(seeds) >= starts:
+                    break
+        if len(seeds) >= starts:
+            break
+    return cand, n_scanned, n_ok, checked, first_ok, seeds, spacing
+
+
 def fair(net, *, include_tangent: bool = True, functional: str = "bending", max_arc_angle: float = np.pi,
          samples: int | None = None, starts: int = 8, maxiter: int = 50, avoid_split: bool = True,
          tol: Tolerance | None = None) -> FairResult:
@@ -779,35 +817,12 @@ def fair(net, *, include_tangent: bool = True, functional: str = "bending", max_
     t_setup = time.perf_counter()
 
     # 1. scan ---------------------------------------------------------------------------
-    if include_tangent:
-        cand = _super_fibonacci(int(samples or 4096))
-    else:
-        cand, okc = chart.seeds(_fibonacci_sphere(int(samples or 2048)))
-        cand = cand[okc]
-    if closure.active:  # the closing set has fewer dimensions: fewer samples cover it
-        cand, okc = closure.project(cand[::4], chart)
-        cand = cand[okc]
-    n_scanned = len(cand)
-    val = terms.scan(cand) if len(cand) else np.zeros(0)
-    order = np.argsort(val)
-    spacing = (8 * np.pi ** 2 / max(n_scanned, 1)) ** (1 / 3) if include_tangent else \
-        math.sqrt(4 * np.pi / max(n_scanned, 1))
-    # walk the candidates from the lowest model energy, checking the arcs exactly, and keep
-    # the best admissible candidate of each neighbourhood (1.5 sample spacings)
-    seeds, checked, n_ok, first_ok = [], 0, 0, None
-    for i in range(0, len(order), 512):
-        idx = order[i:i + 512]
-        checked += len(idx)
-        idx = idx[arcs.min_cos(cand[idx]) > c_lo]
-        n_ok += len(idx)
-        if first_ok is None and len(idx):
-            first_ok = idx[0]
-        for j in idx:
-            if not seeds or _rotation_angle(cand[j][None], np.array(seeds)).min() > 1.5 * spacing:
-                seeds.append(cand[j])
-                if len(seeds) >= starts:
-                    break
-        if len(seeds) >= starts:
+    # a second, 8 times denser scan when the admissible set is too small for the first to hit
+    base = int(samples or (4096 if include_tangent else 2048))
+    for n_samples in (base, 8 * base):
+        cand, n_scanned, n_ok, checked, first_ok, seeds, spacing = _scan(
+            terms, arcs, closure, chart, include_tangent, n_samples, starts, c_lo)
+        if seeds:
             break
     scan_best = terms.energy(cand[first_ok]) if first_ok is not None else float("inf")
     t_scan = time.perf_counter()

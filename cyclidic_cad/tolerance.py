@@ -60,8 +60,8 @@ class Tolerance:
         Radians.  Mesh diagnostics: a face whose corner angles differ from 90 degrees by more than
         this is reported (circular faces far from rectangles bend the net's arcs strongly).
     fair_converged:
-        :func:`~cyclidic_cad.fairness.fair` stops polishing a minimum when the Newton step's
-        predicted decrease is below this fraction of the energy.
+        Radians.  :func:`~cyclidic_cad.fairness.fair` stops polishing a minimum when Newton's
+        step turns the seed frame by less than this.
     fair_distinct:
         Radians.  Two minima found by :func:`~cyclidic_cad.fairness.fair` whose seed frames
         differ by less than this rotation angle are the same minimum.
@@ -73,7 +73,7 @@ class Tolerance:
     angle: float = 1e-9
     weight: float = 1e-9
     max_split_depth: int = 3
-    fair_converged: float = 1e-13
+    fair_converged: float = 1e-12
     fair_distinct: float = 1e-3
     umbilic: float = 0.05
     fold: float = 1e-6

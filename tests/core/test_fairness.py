@@ -41,13 +41,20 @@ def test_fair_never_increases_and_finds_a_local_minimum():
     assert fnet.arc_angles().max() < np.pi
     # the energy measured on the fair net's own patches equals the reported one
     assert measured_energy(fnet) == pytest.approx(res.energy_after, rel=1e-5)
-    # local optimality over the two spherical angles: no small step improves it
+    # local optimality over the whole frame (theta, lambda, psi): no small step improves it
     E = FairnessEnergy(m, fnet.transport, fnet.frame.face, fnet.frame.corner(m),
                        reference_tangent=start.seed_matrix[:, 0])
+    assert len(res.x) == 3
     assert E(res.x) == pytest.approx(res.energy_after, rel=1e-12)
     x = res.x
-    for d in np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [-1, 1], [1, -1], [-1, -1]]) * 1e-3:
+    steps = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1) if (i, j, k) != (0, 0, 0)])
+    for d in steps * 1e-3:
         assert E(x + d) >= E(x) - 1e-9 * E(x)
+    # the paper's two-angle variant: local optimality over (theta, lambda)
+    r2 = fair(start, include_tangent=False)
+    assert len(r2.x) == 2 and r2.energy_after >= res.energy_after * (1 - 1e-12)
+    for d in np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [-1, 1], [1, -1], [-1, -1]]) * 1e-3:
+        assert E(r2.x + d) >= E(r2.x) - 1e-9 * E(r2.x)
 
 
 def test_fair_prefers_the_torus_over_a_tilted_frame():
