@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Scene", "render_model", "COLOURS"]
+__all__ = ["Scene", "render_model", "render_deviation", "colour_ramp", "COLOURS"]
 
 COLOURS = {
     "background": (250, 250, 248),
@@ -48,6 +48,7 @@ class Scene:
     line_style: list = field(default_factory=list)  # (colour, width)
 
     def add_quads(self, quads, front=COLOURS["surface"], back=COLOURS["surface_back"], outline=None, width=1.0):
+        """Quads ``(k, 4, 3)``; ``front``/``back``: one RGB colour, or ``(k, 3)`` one per quad."""
         q = np.asarray(quads, dtype=float).reshape(-1, 4, 3)
         if len(q):
             self.quads.append(q)
@@ -126,6 +127,8 @@ class Scene:
             front, back, outline, width = self.quad_style[g]
             lam, is_front = shade_q[g][0][i], shade_q[g][1][i]
             base = np.asarray(front if is_front else back, dtype=float)
+            if base.ndim == 2:               # one colour per quad
+                base = base[i]
             col = tuple(int(c) for c in np.clip(base * lam, 0, 255))
             pts = [tuple(p) for p in proj_q[g][i]]
             if outline is None:
@@ -262,6 +265,49 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
         segs = np.stack([P[crease, :-1], P[crease, 1:]], axis=2).reshape(-1, 2, 3)
         sc.add_segments(segs, COLOURS["crease"], 3.2, slack=0.05)
     img = sc.image(size=size, **view)
+    if path is not None:
+        from .atomic import atomic_path
+        with atomic_path(path, suffix=".png") as tmp:
+            img.save(tmp, format="PNG", optimize=True)
+    return img
+
+
+def colour_ramp(x) -> np.ndarray:
+    """``(k, 3)`` RGB colours for values ``x: (k,)`` in ``[0, 1]``: blue - cyan - yellow - red."""
+    stops = np.array([[40, 70, 200], [60, 200, 220], [250, 230, 60], [220, 40, 30]], dtype=float)
+    x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0) * (len(stops) - 1)
+    i = np.minimum(x.astype(int), len(stops) - 2)
+    f = (x - i)[:, None]
+    return (1 - f) * stops[i] + f * stops[i + 1]
+
+
+def render_deviation(net, face_values, path=None, *, samples: int = 6, size=(960, 640), unit: str = "",
+                     **view):
+    """Picture of ``net`` with every patch coloured by ``face_values: (m,)`` (e.g. the largest
+    distance of the patch from the input surface, :class:`cyclidic_cad.remesh.Deviation`
+    ``.face_max``), blue (0) to red (the maximum), with a colour bar labelled in ``unit``.
+    Writes a PNG to ``path`` (atomically) if given; returns the ``PIL.Image``."""
+    from PIL import ImageDraw
+    sc = Scene()
+    ps = net.patches
+    v = np.asarray(face_values, dtype=float).reshape(-1)
+    top = float(v.max()) if v.size and v.max() > 0 else 1.0
+    col = colour_ramp(v / top)
+    g = np.linspace(0, 1, samples + 1)
+    P = ps.evaluate(g, g)
+    cells = np.stack([P[:, :-1, :-1], P[:, 1:, :-1], P[:, 1:, 1:], P[:, :-1, 1:]], axis=3).reshape(len(ps), -1, 4, 3)
+    k = cells.shape[1]
+    sc.add_quads(cells.reshape(-1, 4, 3), np.repeat(col, k, axis=0), np.repeat(0.8 * col, k, axis=0))
+    img = sc.image(size=size, **view)
+    W, H = img.size
+    draw = ImageDraw.Draw(img)
+    x0, x1, y0 = int(0.1 * W), int(0.6 * W), H - 28
+    ramp = colour_ramp(np.linspace(0, 1, x1 - x0))
+    for i, c in enumerate(ramp):
+        draw.line([(x0 + i, y0), (x0 + i, y0 + 10)], fill=tuple(int(a) for a in c))
+    draw.text((x0, y0 - 14), "0", fill=(30, 30, 30))
+    draw.text((x1 - 60, y0 - 14), f"{top:.3g} {unit}".strip(), fill=(30, 30, 30))
+    draw.text((x1 + 10, y0 - 2), "distance from the input surface", fill=(30, 30, 30))
     if path is not None:
         from .atomic import atomic_path
         with atomic_path(path, suffix=".png") as tmp:

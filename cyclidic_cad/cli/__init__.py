@@ -63,8 +63,9 @@ def parser() -> argparse.ArgumentParser:
     b = sub.add_parser("build", help="build a template, a JSON net or an OBJ mesh into STEP, report and picture",
                        description="Build the whole model (surface, creases, panels, beams, members) of SOURCE and "
                        "write NAME.step, NAME.report.json, NAME.png and the other formats asked for into DIR.")
-    b.add_argument("source", metavar="SOURCE", help="a template name (see 'templates'), a .json net file or an "
-                   ".obj quad mesh (circularized first when it is not circular)")
+    b.add_argument("source", metavar="SOURCE", help="a template name (see 'templates'), a .json net file, a mesh "
+                   "(.obj/.off/.ply/.stl: quad meshes are circularized, triangle meshes and quad meshes off the "
+                   "curvature lines are remeshed along them) or a CAD face (.step/.iges/.brep, remeshed)")
     b.add_argument("--set", dest="sets", metavar="NAME=VALUE", action="append", type=_set_pair, default=[],
                    help="override a template parameter (repeatable)")
     b.add_argument("--out", default="out", metavar="DIR", help="output directory (default: ./out)")
@@ -85,6 +86,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--panel-thickness", type=float, default=0.02, metavar="M", help="panel thickness in metres (default: 0.02)")
     b.add_argument("--beam-height", type=float, default=0.10, metavar="M", help="beam and member height in metres (default: 0.1)")
     b.add_argument("--beam-width", type=float, default=0.04, metavar="M", help="beam and member width in metres (default: 0.04)")
+    _remesh_args(b)
     b.add_argument("--png-size", default="960x640", metavar="WxH", help="size of the picture (default: 960x640)")
     b.add_argument("--view", default=None, metavar="AZ,EL",
                    help="camera azimuth and elevation of the picture in degrees (default: the template's, or -55,28)")
@@ -113,12 +115,51 @@ def parser() -> argparse.ArgumentParser:
     z.add_argument("--fairness", type=float, default=0.01, help="weight of the fairness term")
     z.add_argument("--max-iter", type=int, default=200)
 
+    r = sub.add_parser("remesh", help="remesh a surface or mesh along its curvature lines into a circular quad mesh",
+                       description="Trace the curvature lines of IN (a CAD face .step/.iges/.brep, or a mesh "
+                       ".obj/.off/.ply/.stl fitted by a smooth surface first), make the quad mesh of their crossings, "
+                       "circularize it, fit the net's frame to the surface and measure the net's distance from IN. "
+                       "Writes OUT (.json: the net input format with the fitted frame; .obj: the mesh only).")
+    r.add_argument("input", metavar="IN")
+    r.add_argument("--out", required=True, metavar="OUT.json|OUT.obj", help="the circular mesh")
+    r.add_argument("--target", type=float, default=None, metavar="L",
+                   help="edge length in IN's units (default: IN's mean edge length, or 1/20 of a CAD face's size)")
+    r.add_argument("--face", default="0", help="which face of a CAD file: index or name (default: 0)")
+    r.add_argument("--report", default=None, metavar="R.json", help="also write the remesh report as JSON")
+
     f = sub.add_parser("freecad-install", help="install the FreeCAD workbench into FreeCAD's Mod folder",
                        description="Link (or copy) the cyclidic_cad FreeCAD workbench into FreeCAD's Mod folder.")
     f.add_argument("--mod-dir", default=None, help="FreeCAD Mod folder (default: asked from FreeCAD)")
     f.add_argument("--copy", action="store_true", help="copy instead of linking")
     f.add_argument("--uninstall", action="store_true", help="remove the workbench")
     return p
+
+
+def _remesh_args(p):
+    p.add_argument("--remesh", choices=("auto", "always", "never"), default="auto",
+                   help="remesh along the curvature lines: auto (CAD faces, non-quad meshes and quad meshes off the "
+                   "principal directions), always, never (default: auto)")
+    p.add_argument("--target", type=float, default=None, metavar="L",
+                   help="edge length for remeshing, in the input's units (default: the input's mean edge length)")
+    p.add_argument("--face", default="0", help="which face of a CAD file: index or name (default: 0)")
+
+
+def _remesh_options(args):
+    from .pipeline import RemeshOptions
+    t = args.target
+    if t is not None and not (math.isfinite(t) and t > 0):
+        raise CyclidicInputError(f"--target must be a positive length, got {t}", parameter="target")
+    face = int(args.face) if str(args.face).lstrip("-").isdigit() else args.face
+    return RemeshOptions(getattr(args, "remesh", "auto"), t, face)
+
+
+def _remesh_summary(rep) -> str:
+    d = rep["deviation"]
+    return (f"  remeshed along curvature lines ({rep.get('reason', '')}): {rep['faces']} faces, target edge "
+            f"{rep['target_edge']:.4g}, coverage {100 * rep['coverage']:.1f} % of the input's area\n"
+            f"  corners {rep['max_corner_error_deg_before_circularize']:.2f} deg from 90 before circularizing; "
+            f"deviation from the input max {d['max']:.3g} (input units; {100 * d['max_relative']:.3g} % of its size), mean "
+            f"{d['mean']:.3g}\n")
 
 
 # ---------------------------------------------------------------------- messages
@@ -186,8 +227,10 @@ def cmd_build(args, out):
                         beams=args.beams, members=args.members, nodes=args.nodes, fair=args.fair,
                         formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
                         beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step)
-    src = load(args.source, dict(args.sets))
+    src = load(args.source, dict(args.sets), remesh=_remesh_options(args))
     rep = build(src, opts)
+    if not args.quiet and "remeshed" in rep:
+        out.write(_remesh_summary(rep["remeshed"]))
     if not args.quiet:
         out.write(f"{rep['name']}: {rep['patches']} patches, {rep['crease_edges']} crease edges, "
                   f"{rep['panels']} panels, {rep['beams']} beams, {rep['members']} members\n")
@@ -283,6 +326,39 @@ def cmd_circularize(args, out):
     return 0
 
 
+def cmd_remesh(args, out):
+    import json
+
+    from ..atomic import atomic_write_text
+    from ..mesh_io import write_json, write_obj
+    from .pipeline import CAD_EXTENSIONS, RemeshOptions, load
+    ext = os.path.splitext(args.out)[1].lower()
+    if ext not in (".json", ".obj"):
+        raise CyclidicInputError(f"--out {args.out}: the output must be a .json or .obj file", parameter="out")
+    if not os.path.exists(args.input):
+        raise CyclidicInputError(f"{args.input}: no such file", parameter="IN")
+    opts = _remesh_options(args)
+    src = load(args.input, remesh=RemeshOptions("always", opts.target, opts.face))
+    r = src.remesh
+    rep = src.notes["remeshed"]
+    out.write(f"{args.input}: {'CAD face' if os.path.splitext(args.input)[1].lower() in CAD_EXTENSIONS else 'mesh'} "
+              f"-> {rep['faces']} circular quads, {rep['vertices']} vertices\n")
+    out.write(_remesh_summary(rep))
+    out.write(f"  frame fitted to the surface normals (rms {rep['frame_rms_deg']:.3g} deg), "
+              f"{rep['singular_patches']} singular patches, {rep['umbilic_stops']} lines stopped at umbilics; "
+              f"{sum(rep['timings_s'][k] for k in rep['timings_s'] if k != 'total'):.2f} s\n")
+    if ext == ".json":
+        write_json(args.out, r.mesh, r.net.frame, (), src.spec.unit)
+    else:
+        write_obj(r.mesh, args.out)
+    out.write(f"  wrote {args.out}\n")
+    if args.report:
+        from .pipeline import _jsonable
+        atomic_write_text(args.report, json.dumps(_jsonable(rep), indent=1, allow_nan=False) + "\n")
+        out.write(f"  wrote {args.report}\n")
+    return 0
+
+
 def _workbench_install_module():
     import importlib.util
     here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -312,7 +388,7 @@ def cmd_freecad_install(args, out):
 
 
 COMMANDS = {"templates": cmd_templates, "build": cmd_build, "check": cmd_check, "circularize": cmd_circularize,
-            "freecad-install": cmd_freecad_install}
+            "remesh": cmd_remesh, "freecad-install": cmd_freecad_install}
 
 
 def main(argv=None, stdout=None, stderr=None) -> int:

@@ -30,7 +30,7 @@ from ..net import CyclidicNet
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
 from .progress import Progress, status
 
-__all__ = ["Source", "BuildOptions", "load", "make_net", "measure_net", "build", "FORMATS", "parse_panels",
+__all__ = ["Source", "BuildOptions", "RemeshOptions", "load", "make_net", "measure_net", "build", "FORMATS", "parse_panels",
            "UNIT_METRES"]
 
 FORMATS = ("step", "brep", "glb", "stl", "png", "csv")
@@ -48,33 +48,123 @@ class Source:
     design: object = None          # designs.DesignResult for a template
     notes: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
+    remesh: object = None          # cyclidic_cad.remesh.RemeshResult when the input was remeshed
 
 
 class SourceError(CyclidicInputError):
     """A SOURCE argument that names no template and no readable file."""
 
 
+CAD_EXTENSIONS = (".step", ".stp", ".iges", ".igs", ".brep", ".brp")
+MESH_EXTENSIONS = (".obj", ".off", ".ply", ".stl")
+
+
+@dataclass
+class RemeshOptions:
+    """How ``load`` turns surfaces and non-principal meshes into a principal circular mesh.
+
+    ``mode``: ``"auto"`` (CAD faces, triangle/polygon meshes and quad meshes whose polylines run
+    off the principal curvature directions are remeshed; circular meshes and nearly principal
+    quad meshes are kept), ``"always"`` or ``"never"``.  ``target``: edge length in the input's
+    units (default: the input mesh's mean edge length, or 1/20 of a CAD face's size).
+    ``face``: which face of a CAD file (index or name)."""
+
+    mode: str = "auto"
+    target: float | None = None
+    face: object = 0
+
+
+def _off_principal(mesh, tol):
+    """``(bool, diagnosis)``: are the quad mesh's polylines off its principal directions (as
+    :func:`cyclidic_cad.analysis.diagnose` judges them)?"""
+    from ..analysis import diagnose
+    d = diagnose(mesh, tol=tol)
+    med, tw = d.median_deviation_deg, d.median_twist_deg
+    off = bool(np.isfinite(med) and med > math.degrees(tol.principal_angle) and tw > math.degrees(tol.twist))
+    return off, d
+
+
+def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", tol, reason, default_target):
+    from ..remesh import remesh
+    target = opts.target if opts.target is not None else default_target
+    t1 = time.perf_counter()
+    with status(f"remeshing along curvature lines (target edge {target:.4g})"):
+        r = remesh(surface_or_mesh, target=target, tol=tol)
+    spec = NetSpec(r.mesh, r.net.frame, [], "m", name)
+    src = Source(spec, kind, path)
+    src.remesh = r
+    rep = r.report()
+    rep["reason"] = reason
+    src.notes["remeshed"] = rep
+    src.timings["remesh"] = time.perf_counter() - t1
+    return src
+
+
 def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TOLERANCE,
-         circularize: bool = True) -> Source:
-    """Load ``source``: a template name (``overrides`` set its parameters), ``*.json`` or
-    ``*.obj``.  An OBJ mesh that is not circular is circularized (the result is reported in
-    ``notes``); with ``circularize=False`` it is returned as it is."""
+         circularize: bool = True, remesh: RemeshOptions | None = None) -> Source:
+    """Load ``source``: a template name (``overrides`` set its parameters), a ``*.json`` net, a
+    mesh (``.obj``, ``.off``, ``.ply``, ``.stl``) or a CAD face (``.step``, ``.iges``,
+    ``.brep``).  A CAD face, a triangle or polygon mesh, and a quad mesh whose polylines run off
+    the principal curvature directions are remeshed along the curvature lines
+    (:func:`cyclidic_cad.remesh.remesh`; ``remesh`` says how, ``notes["remeshed"]`` reports
+    it); another quad mesh that is not circular is circularized (``notes["circularized"]``).
+    With ``circularize=False`` a quad mesh is returned as it is."""
     overrides = dict(overrides or {})
+    ropt = remesh or RemeshOptions()
+    if ropt.mode not in ("auto", "always", "never"):
+        raise CyclidicInputError(f"--remesh must be auto, always or never, got {ropt.mode!r}", parameter="remesh")
     t0 = time.perf_counter()
     ext = os.path.splitext(source)[1].lower()
-    if ext in (".json", ".obj") or os.sep in source or os.path.exists(source):
+    if ext in (".json",) + MESH_EXTENSIONS + CAD_EXTENSIONS or os.sep in source or os.path.exists(source):
         if overrides:
             raise CyclidicInputError(f"--set applies to templates only ({source} is a file)",
                                      parameter=sorted(overrides)[0])
         if not os.path.exists(source):
             raise SourceError(f"{source}: no such file", parameter="source")
-        spec = read_source(source)
+        base = os.path.splitext(os.path.basename(source))[0]
+        if ext in CAD_EXTENSIONS:
+            if ropt.mode == "never":
+                raise CyclidicInputError(f"{source}: a CAD face has to be remeshed into a circular mesh (--remesh "
+                                         "never forbids it)", parameter="remesh")
+            from ..occ.surfaces import read_surface
+            with status("reading the face"):
+                surf = read_surface(source, face=ropt.face, unit="m")
+            src = _remeshed_source(surf, source, ext.lstrip("."), base, ropt, tol, "a CAD face",
+                                   surf.scale / 20)
+            src.timings["load"] = time.perf_counter() - t0
+            return src
+        if ext in (".off", ".ply", ".stl") or ext == ".obj" and ropt.mode != "never" and not _all_quads_obj(source):
+            from ..remesh.readers import read_mesh
+            pm = read_mesh(source)
+            quad = pm.to_quadmesh() if np.all(pm.face_sizes == 4) else None
+            if quad is None:
+                if ropt.mode == "never":
+                    raise CyclidicInputError(f"{source}: not a quad mesh ({pm.n_faces} faces of sizes "
+                                             f"{sorted(set(pm.face_sizes.tolist()))}); --remesh never forbids "
+                                             "remeshing it", parameter="remesh")
+                src = _remeshed_source(pm, source, ext.lstrip("."), base, ropt, tol,
+                                       "not a quad mesh", pm.mean_edge_length())
+                src.timings["load"] = time.perf_counter() - t0
+                return src
+            spec = NetSpec(quad, name=base)
+        else:
+            spec = read_source(source)
         kind = ext.lstrip(".")
         src = Source(spec, kind, source)
         src.timings["load"] = time.perf_counter() - t0
-        if kind == "obj" and circularize:
+        if kind != "json" and circularize:
             res = spec.mesh.circularity_residuals()
-            if not np.all(res <= tol.circularity):
+            if ropt.mode == "always" or not np.all(res <= tol.circularity):
+                off, diag = (True, None) if ropt.mode == "always" else _off_principal(spec.mesh, tol)
+                if ropt.mode != "never" and off and not len(getattr(diag, "irregular", ())):
+                    from ..remesh import PolygonMesh
+                    why = "--remesh always" if diag is None else (
+                        f"its polylines run {diag.median_deviation_deg:.1f} deg (median) off the principal curvature "
+                        "directions")
+                    src2 = _remeshed_source(PolygonMesh.from_quadmesh(spec.mesh), source, kind, base, ropt, tol, why,
+                                            float(spec.mesh.edge_lengths().mean()))
+                    src2.timings["load"] = src.timings["load"]
+                    return src2
                 from ..optimize import circularize as _circ
                 t1 = time.perf_counter()
                 with status("circularizing"):
@@ -93,6 +183,16 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
     src.notes["parameters"] = {**d.defaults(), **{k: designs.coerce(d, k, v) for k, v in overrides.items()}}
     src.timings["template"] = time.perf_counter() - t0
     return src
+
+
+def _all_quads_obj(path) -> bool:
+    """Does the OBJ file hold only quad faces (read cheaply, line by line)?"""
+    with open(path, encoding="utf-8-sig", errors="replace") as fh:
+        for line in fh:
+            parts = line.split("#", 1)[0].split()
+            if parts and parts[0] == "f" and len(parts) != 5:
+                return False
+    return True
 
 
 def make_net(spec: NetSpec, fair: bool = False, tol: Tolerance = DEFAULT_TOLERANCE):
@@ -379,6 +479,13 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                              **(opts.view if opts.view is not None
                                 else src.design.view if src.design is not None else {}))
             written.append("png")
+            if src.remesh is not None:
+                from ..render import render_deviation
+                with T("png"), status("rendering the deviation", progress_stream):
+                    r = src.remesh
+                    render_deviation(net, r.deviation.face_max * factor, path("deviation.png"), size=opts.png_size,
+                                     unit=out_unit, **(opts.view or {}))
+                written.append("deviation.png")
         if checker is not None:
             with T("step_check"), status("re-reading STEP", progress_stream):
                 report["step_valid"], report["step_faces"] = checker.result()

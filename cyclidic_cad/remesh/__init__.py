@@ -15,6 +15,7 @@ from .mesher import PrincipalMesh, RemeshError, principal_mesh
 from .deviation import Deviation, deviation
 from .frame import fit_frame
 from .api import RemeshResult, as_surface, remesh
+from .polymesh import PolygonMesh
 
 __all__ = ["Surface", "FunctionSurface", "BSplineSurface", "SurfaceError", "PrincipalMesh", "RemeshError",
-           "principal_mesh", "Deviation", "deviation", "fit_frame", "RemeshResult", "as_surface", "remesh"]
+           "principal_mesh", "Deviation", "deviation", "fit_frame", "RemeshResult", "as_surface", "remesh", "PolygonMesh"]

@@ -24,7 +24,8 @@ from ..net import CyclidicNet
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
 from .deviation import Deviation, deviation
 from .frame import fit_frame, target_corner_frames
-from .mesher import PrincipalMesh, RemeshError, corner_angles, principal_mesh
+from ..analysis.quads import corner_angles
+from .mesher import PrincipalMesh, RemeshError, principal_mesh
 from .surface import Surface
 
 __all__ = ["RemeshResult", "remesh", "as_surface"]

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.quads import corner_angles
 from ..errors import CyclidicInputError
 from ..mesh import QuadMesh
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -20,19 +21,11 @@ from .grid import crossings, grid_faces
 from .lines import STOP_UMBILIC, curvature_scale, trace_lines
 from .principal import principal
 
-__all__ = ["PrincipalMesh", "principal_mesh", "RemeshError", "corner_angles"]
+__all__ = ["PrincipalMesh", "principal_mesh", "RemeshError"]
 
 
 class RemeshError(CyclidicInputError):
     """A surface that cannot be remeshed along its curvature lines as asked."""
-
-
-def corner_angles(quads) -> np.ndarray:
-    """``(m, 4)`` interior angles (radians) at the corners of ``quads: (m, 4, 3)``."""
-    a = np.roll(quads, -1, axis=1) - quads
-    b = np.roll(quads, 1, axis=1) - quads
-    c = np.einsum("mki,mki->mk", a, b) / (np.linalg.norm(a, axis=2) * np.linalg.norm(b, axis=2))
-    return np.arccos(np.clip(c, -1.0, 1.0))
 
 
 @dataclass
