@@ -278,11 +278,27 @@ def cmd_check(args, out):
         out.write(f"  ... {mesh.n_faces - len(shown)} more faces (worst shown first; --all for every face)\n")
     out.write(f"max circularity residual {np.max(circ):.3e} (tolerance {tol.circularity:.1e}), "
               f"max planarity residual {np.max(plan):.3e}\n")
-    if src.kind == "obj" and not np.all(circ <= tol.circularity):
-        raise CyclidicInputError(
-            f"{np.count_nonzero(~(circ <= tol.circularity))} faces are not circular (worst: face {int(order[0])}, "
-            f"residual {circ[order[0]]:.3g}); 'cyclidic-cad build' circularizes an OBJ first, or run "
-            f"'cyclidic-cad circularize'", face=int(order[0]))
+    if src.kind != "json" and src.kind != "template":
+        # before any long step: what a net on this mesh will run into, and what to do
+        from ..analysis import diagnose
+        d = diagnose(mesh, tol=tol, creases=spec.creases)
+        out.write(f"diagnosis: corners up to {d.max_corner_deviation_deg:.1f} deg from 90, {len(d.folded)} bow-ties, "
+                  f"{len(d.irregular)} irregular vertices, polylines {d.median_deviation_deg:.1f} deg (median) off the "
+                  f"principal curvature directions\n")
+        for line in d.notes:
+            out.write(f"  note: {line}\n")
+        for line in d.problems:
+            out.write(f"  problem: {line}\n")
+        if not d.ok:
+            where = {}
+            if len(d.irregular):
+                where["vertex"] = int(d.irregular[0])
+            elif len(d.folded):
+                where["face"] = int(d.folded[0])
+            elif len(d.non_circular):
+                where["face"] = int(d.non_circular[0])
+            raise CyclidicInputError(f"{len(d.problems)} problems (listed above); 'cyclidic-cad build' remeshes a mesh "
+                                     "off the curvature lines or circularizes a nearly principal one", **where)
     if spec.frame is not None:
         net = CyclidicNet(mesh, spec.frame, spec.creases, tol)
     else:
