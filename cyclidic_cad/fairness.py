@@ -897,6 +897,11 @@ def fair(net, *, include_tangent: bool = True, functional: str = "bending", max_
                                            "polish": t_polish - t_scan, "choice": t_end - t_polish})
 
 
+def _angles_of(F) -> np.ndarray:
+    n = F[:, 2]
+    return np.array([np.arccos(np.clip(n[2], -1, 1)), np.arctan2(n[1], n[0])])
+
+
 def _fair_bfgs_baseline(net, *, include_tangent: bool = False, max_arc_angle: float = np.pi, starts: int = 6,
                         maxiter: int = 200):
     """The fair() of before issue 13, kept as the benchmark baseline: BFGS with finite
