@@ -90,6 +90,8 @@ class OptimizeResult:
         are from rectangles (large values mean strongly bent arcs in the net).
     worst_corner_face:
         The face where that deviation is largest.
+    extra_residuals: list of float
+        ``max |value|`` of each of the ``extra`` constraints (same order), in the returned mesh.
     """
 
     mesh: QuadMesh
@@ -109,6 +111,7 @@ class OptimizeResult:
     folded_faces: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     max_corner_deviation_deg: float = float("nan")
     worst_corner_face: int = -1
+    extra_residuals: list = field(default_factory=list)
 
     @property
     def max_residual(self) -> float:
@@ -210,7 +213,7 @@ def _pattern_compatible(Q, faces, n, T):
 def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT_TOLERANCE, fixed=None,
              boundary: str = "free", closeness: float = 1.0, tangential: float = 0.1, fairness: float = 0.01,
              weights=None, max_iter: int = 200, target: float | None = None, angle_target: float | None = None,
-             min_edge: float = 0.5, raise_on_failure: bool = False) -> OptimizeResult:
+             min_edge: float = 0.5, raise_on_failure: bool = False, extra=()) -> OptimizeResult:
     """Move the vertices of ``mesh`` until it is circular / planar / conical.
 
     Parameters
@@ -248,6 +251,15 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         "solution" of merging two corners of a quad.  ``0`` switches it off.
     raise_on_failure:
         Raise :class:`ConvergenceError` instead of returning ``converged=False``.
+    extra:
+        Further hard constraints, each an object with ``rows`` (int), ``target`` (float),
+        ``name`` (str), ``value(X) -> (rows,)`` and ``jacobian(X, movable) -> (r, rows, cols,
+        vals)`` (sparse triplets over the vertex coordinates, column ``3 v + i``; ``movable: (n,)
+        bool``) for positions ``X: (n, 3)`` in the optimiser's units (centred, mean edge 1): the
+        residual must be invariant under translation and scaling.  Converged also requires
+        ``max |value| <= target`` for each (e.g.
+        :class:`cyclidic_cad.openings.holonomy.HolonomyConstraint`, the frame closing around an
+        opening).
 
     Returns
     -------
@@ -351,6 +363,10 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
             ra, Ra, Ca, Va = angle_block(X, cverts, cring, len(r))
             r = np.concatenate([r, ra])
             R, C, V = np.concatenate([R, Ra]), np.concatenate([C, Ca]), np.concatenate([V, Va])
+        for ex in extra:                                   # extra hard rows (e.g. holonomy)
+            ra, Ra, Ca, Va = ex.jacobian(X, ~fixed_mask)
+            R, C, V = np.concatenate([R, len(r) + Ra]), np.concatenate([C, Ca]), np.concatenate([V, Va])
+            r = np.concatenate([r, ra])
         ra, Ra, Ca, Va = edge_guard_block(X, edges, edge_floor, len(r))
         r = np.concatenate([r, ra])
         R, C, V = np.concatenate([R, Ra]), np.concatenate([C, Ca]), np.concatenate([V, Va])
@@ -364,6 +380,8 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
             r = plane_block(X, A, faces, 3 * n, g0)[0]
         if len(cverts):
             r = np.concatenate([r, angle_defects(X, cverts, cring)])
+        for ex in extra:
+            r = np.concatenate([r, ex.value(X)])
         return np.concatenate([r, edge_guard_block(X, edges, edge_floor, 0)[0]])
 
     def measure(X):
@@ -374,6 +392,8 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         if len(cverts):
             vr[cverts] = np.abs(angle_defects(X, cverts, cring))
         ok = bool(np.all(fr <= target)) and bool(np.all(~(vr[cverts] > angle_target)))
+        # extra residuals are invariant under the normalisation: evaluated on X as it comes
+        ok = ok and all(float(np.abs(ex.value(X)).max()) <= ex.target for ex in extra)
         return fr, vr, ok
 
     def soft(X, sc):
@@ -473,9 +493,11 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
     fold_note = (f"{len(folded)} faces are bow-ties (self-crossing or folded quads): faces {name_some(folded)}; "
                  "meshes whose polylines run far off the principal curvature directions fold this way "
                  "(cyclidic_cad.analysis.diagnose on the input tells)")
+    xres = [float(np.abs(ex.value(Xout)).max()) for ex in extra]
+    extra_note = "".join(f", {ex.name} {x:.2e} (target {ex.target:.0e})" for ex, x in zip(extra, xres))
     if ok and not len(folded):
         msg = (f"{mode}: converged in {it} iterations; max {label} residual {fr.max():.2e} <= {target:.1e}, "
-               f"max displacement {disp.max() / L:.3g} mean edges, {corner_note}")
+               f"max displacement {disp.max() / L:.3g} mean edges, {corner_note}{extra_note}")
     else:
         parts = [f"{mode}: NOT converged after {it} iterations ("
                  + (stop_reason if not ok else f"every {label} residual <= {target:.1e}, but the result has folded faces")
@@ -488,14 +510,15 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         if len(worst_v):
             parts.append(f"{len(bad_v)} vertices above angle target {angle_target:.1e}, worst vertex "
                          f"{int(worst_v[0])} ({vr[worst_v[0]]:.2e} rad)")
-        parts.append(corner_note)
+        parts.append(corner_note + extra_note)
         msg = "; ".join(parts)
         ok = False
     res = OptimizeResult(mesh=out, residuals=fr, vertex_residuals=vr, displacements=disp, converged=ok,
                          iterations=it, worst_faces=worst_f, worst_vertices=worst_v, message=msg, mode=mode,
                          target=target, angle_target=angle_target, mean_edge=L, history=history,
                          folded_faces=folded, max_corner_deviation_deg=float(cdev[worst_corner]),
-                         worst_corner_face=worst_corner)
+                         worst_corner_face=worst_corner,
+                         extra_residuals=xres)
     if raise_on_failure:
         res.raise_if_failed()
     return res

@@ -1,0 +1,1 @@
+"""n-sided openings around irregular vertices (work in progress)."""

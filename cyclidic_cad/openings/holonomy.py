@@ -1,0 +1,196 @@
+"""The frame carried around an opening must come back to itself (holonomy).
+
+With the star of an irregular vertex removed, the net lives on a mesh with a hole.  On a circular
+mesh the transport of the frame is path-independent on simply connected pieces, but around the
+hole it is not automatic: carrying the corner-0 frame ``F`` of the first ring face around the
+chain of ring faces (:class:`~cyclidic_cad.openings.topology.Opening`) with the net's own rule
+(:class:`cyclidic_cad.frames.Transport`: reflections in the edge bisector planes inside a face,
+``K(phi)`` and tangent swaps across an edge) gives ``A F B``, where
+
+* ``A: (3, 3)`` is a product of reflections: it depends on the vertex positions,
+* ``B: (3, 3)`` is a signed permutation fixed by the combinatorics (for the star of a valence-3
+  or valence-5 vertex, a quarter turn about the normal: that is why a net around such a vertex
+  comes back turned by exactly 90 degrees).
+
+The net closes around the opening iff ``A F B = F``.  With the first ring face's frame given by
+the net's transport from its seed, ``F = A_p F_seed B_p`` along a path of faces from the seed,
+the residual ``A F B - F`` (9 entries, 3 independent: both sides are rotations) is a function of
+the positions of the ring's and the path's vertices: :class:`HolonomyConstraint` adds it to
+:func:`cyclidic_cad.optimize.optimize` (``extra=``), with a central-difference Jacobian over those
+vertices only.
+
+Everything is computed with the same building blocks as :class:`~cyclidic_cad.frames.Transport`
+(``_corner_left``, ``crease_matrix``, ``SWAP``), crossing by crossing as ``Transport._cross``
+does, so a residual of 0 here is what :class:`~cyclidic_cad.CyclidicNet` accepts.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse.csgraph import breadth_first_order
+from scipy.sparse import coo_matrix
+
+from ..frames import SWAP, _corner_left, _parity, crease_matrix
+from ..mesh import QuadMesh
+
+__all__ = ["Crossings", "seed_path", "HolonomyConstraint", "loop_factors", "rotation_angle_axis"]
+
+
+class Crossings:
+    """A fixed sequence of face-to-face crossings ``(faces (k,), sides (k,))`` of a mesh: face
+    ``faces[j]`` is left through its side ``sides[j]``.  :meth:`factors` returns the ``(A, B)``
+    with ``F_last = A F_first B`` for the corner-0 frames, for any vertex positions."""
+
+    def __init__(self, mesh: QuadMesh, faces, sides, edge_angles=None):
+        self.faces = np.asarray(faces, dtype=np.int64).reshape(-1)
+        self.sides = np.asarray(sides, dtype=np.int64).reshape(-1)
+        k = len(self.faces)
+        self.face_vertices = mesh.faces[self.faces]                      # (k, 4)
+        nxt = mesh.face_adjacency[self.faces, self.sides]
+        if np.any(nxt < 0):
+            j = int(np.nonzero(nxt < 0)[0][0])
+            raise ValueError(f"side {self.sides[j]} of face {self.faces[j]} is a boundary side")
+        self.next_faces = nxt
+        self.next_vertices = mesh.faces[nxt]
+        a = self.face_vertices[np.arange(k), self.sides]
+        self.r = np.argmax(self.next_vertices == a[:, None], axis=1)
+        phi = np.zeros(k) if edge_angles is None else np.asarray(edge_angles)[mesh.face_edges[self.faces, self.sides]]
+        K = crease_matrix(phi)
+        Ps = np.where(_parity(self.sides)[:, None, None] == 1, SWAP, np.eye(3))
+        Pr = np.where(_parity(self.r)[:, None, None] == 1, SWAP, np.eye(3))
+        B = np.eye(3)
+        for j in range(k):
+            B = B @ Ps[j] @ K[j] @ Pr[j]
+        self.B = B
+        self.vertices = np.unique(np.concatenate([self.face_vertices.reshape(-1), self.next_vertices.reshape(-1)])) \
+            if k else np.zeros(0, dtype=np.int64)
+
+    def A(self, X) -> np.ndarray:
+        """``(3, 3)``: the position-dependent factor for vertex positions ``X: (n, 3)``."""
+        if not len(self.faces):
+            return np.eye(3)
+        Ls = _corner_left(X[self.face_vertices], self.sides)          # (k, 3, 3)
+        Lr = _corner_left(X[self.next_vertices], self.r)
+        A = np.eye(3)
+        for j in range(len(self.faces)):
+            A = Lr[j].T @ (Ls[j] @ A)
+        return A
+
+    def factors(self, X):
+        return self.A(X), self.B
+
+
+def loop_factors(mesh: QuadMesh, opening, X=None, edge_angles=None):
+    """``(A, B)`` of the opening's ring chain: carrying the corner-0 frame ``F`` of
+    ``opening.ring_faces[0]`` once around gives ``A F B``."""
+    c = Crossings(mesh, opening.ring_faces, opening.ring_sides, edge_angles)
+    return c.A(mesh.vertices if X is None else X), c.B
+
+
+def seed_path(mesh: QuadMesh, seed_face: int, target_face: int):
+    """Shortest chain of crossings ``(faces, sides)`` from ``seed_face`` to ``target_face``."""
+    m = mesh.n_faces
+    ef = mesh.edge_faces
+    inner = mesh.interior_edges
+    g = coo_matrix((np.ones(2 * len(inner)), (np.r_[ef[inner, 0], ef[inner, 1]], np.r_[ef[inner, 1], ef[inner, 0]])),
+                   shape=(m, m)).tocsr()
+    _, pred = breadth_first_order(g, int(seed_face), directed=False, return_predecessors=True)
+    path = [int(target_face)]
+    while path[-1] != seed_face:
+        p = int(pred[path[-1]])
+        if p < 0:
+            raise ValueError(f"face {target_face} is not connected to face {seed_face}")
+        path.append(p)
+    path = path[::-1]
+    adj = mesh.face_adjacency
+    sides = [int(np.nonzero(adj[f] == g_)[0][0]) for f, g_ in zip(path[:-1], path[1:])]
+    return np.array(path[:-1], dtype=np.int64), np.array(sides, dtype=np.int64)
+
+
+def rotation_angle_axis(R) -> tuple[float, np.ndarray]:
+    """Angle (radians, in [0, pi]) and unit axis of a rotation ``R: (3, 3)``."""
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    s = np.linalg.norm(w) / 2.0
+    c = (np.trace(R) - 1.0) / 2.0
+    ang = float(np.arctan2(s, c))
+    if s > 1e-8:
+        return ang, w / (2.0 * s)
+    # angle near 0 or pi: axis from the symmetric part
+    M = (R + R.T) / 2.0 - c * np.eye(3)
+    i = int(np.argmax(np.abs(np.diag(M))))
+    ax = M[:, i] / np.linalg.norm(M[:, i]) if np.linalg.norm(M[:, i]) > 0 else np.array([0.0, 0.0, 1.0])
+    return ang, ax
+
+
+class HolonomyConstraint:
+    """Closure of the frame around one opening, as residual rows for
+    :func:`cyclidic_cad.optimize.optimize` (``extra=[...]``).
+
+    ``value(X) = (A_loop F B_loop - F).ravel()`` (9 rows) with ``F = A_path F_seed B_path``, the
+    corner-0 frame of the ring's first face carried from the seed frame ``F_seed: (3, 3)`` (the
+    corner-0 frame of ``seed_face``) along the shortest path of faces.  Dimensionless, invariant
+    under the optimiser's normalisation (translation and scaling).
+
+    Parameters
+    ----------
+    mesh: the opened mesh (its topology; positions come in as ``X: (n, 3)``).
+    opening: an :class:`~cyclidic_cad.openings.topology.Opening` of that mesh.
+    seed_face: face of the net's seed frame; ``seed_matrix: (3, 3)`` its corner-0 frame.
+    target: convergence target on ``max |value|``.
+    step: central-difference step in the optimiser's units (mean edge = 1).
+    """
+
+    rows = 9
+
+    def __init__(self, mesh: QuadMesh, opening, seed_face: int, seed_matrix, target: float = 1e-10,
+                 step: float = 1e-6, edge_angles=None):
+        self.opening = opening
+        self.name = f"holonomy around vertex {int(opening.centres[0])}"
+        self.loop = Crossings(mesh, opening.ring_faces, opening.ring_sides, edge_angles)
+        pf, ps = seed_path(mesh, seed_face, int(opening.ring_faces[0]))
+        self.path = Crossings(mesh, pf, ps, edge_angles)
+        self.seed_face = int(seed_face)
+        self.seed = np.asarray(seed_matrix, dtype=float)
+        self.target = float(target)
+        self.step = float(step)
+        self.vertices = np.union1d(self.loop.vertices, self.path.vertices)
+        if not len(pf):
+            self.vertices = np.union1d(self.vertices, mesh.faces[self.seed_face])
+
+    def frame(self, X) -> np.ndarray:
+        """``(3, 3)``: corner-0 frame of the ring's first face."""
+        return self.path.A(X) @ self.seed @ self.path.B
+
+    def value(self, X) -> np.ndarray:
+        """``(9,)``: ``A_loop F B_loop - F`` for positions ``X: (n, 3)``."""
+        F = self.frame(X)
+        return (self.loop.A(X) @ F @ self.loop.B - F).reshape(-1)
+
+    def jacobian(self, X, movable=None):
+        """``(r (9,), rows, cols, vals)``: residual and central-difference derivatives with respect
+        to the coordinates (column ``3 v + i``) of the ring's and path's vertices (``movable: (n,)
+        bool`` restricts them)."""
+        r = self.value(X)
+        vs = self.vertices if movable is None else self.vertices[movable[self.vertices]]
+        h = self.step
+        Xp = np.array(X, dtype=float, copy=True)
+        cols, vals = [], []
+        for v in vs:
+            for i in range(3):
+                x0 = Xp[v, i]
+                Xp[v, i] = x0 + h
+                rp = self.value(Xp)
+                Xp[v, i] = x0 - h
+                rm = self.value(Xp)
+                Xp[v, i] = x0
+                cols.append(3 * int(v) + i)
+                vals.append((rp - rm) / (2 * h))
+        if not cols:
+            return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+        vals = np.array(vals)                                # (c, 9)
+        rows = np.tile(np.arange(9), len(cols))
+        cols = np.repeat(np.array(cols, dtype=np.int64), 9)
+        return r, rows, cols, vals.reshape(-1)
+
+    def residual(self, X) -> float:
+        """``max |value(X)|``."""
+        return float(np.abs(self.value(X)).max())
