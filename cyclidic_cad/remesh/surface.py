@@ -209,11 +209,66 @@ class FunctionSurface(Surface):
         return np.stack([x, xu, xv, xuu, xuv, xvv], axis=1)
 
 
-def _basis(knots, degree, x, nu):
-    """``(len(x), n)`` B-spline basis functions (derivative ``nu``) at ``x``."""
-    from scipy.interpolate import BSpline
-    n = len(knots) - degree - 1
-    return BSpline(knots, np.eye(n), degree, extrapolate=True)(x, nu)
+def basis_functions(knots, degree: int, x, derivatives: int = 2):
+    """Non-zero B-spline basis functions and their derivatives at ``x: (k,)``.
+
+    Returns ``(span (k,) int, N (k, derivatives + 1, degree + 1))``: ``N[:, d, a]`` is the
+    ``d``-th derivative of basis function ``span - degree + a`` (the Cox–de Boor recursion with
+    derivatives of Piegl & Tiller's *The NURBS Book*, A2.3, vectorised over the points)."""
+    t = np.asarray(knots, dtype=float)
+    x = np.asarray(x, dtype=float)
+    p = int(degree)
+    n = len(t) - p - 1
+    span = np.clip(np.searchsorted(t, x, side="right") - 1, p, n - 1)
+    k = len(x)
+    left = np.zeros((k, p + 1))
+    right = np.zeros((k, p + 1))
+    ndu = np.zeros((k, p + 1, p + 1))
+    ndu[:, 0, 0] = 1.0
+    for j in range(1, p + 1):
+        left[:, j] = x - t[span + 1 - j]
+        right[:, j] = t[span + j] - x
+        saved = np.zeros(k)
+        for r in range(j):
+            ndu[:, j, r] = right[:, r + 1] + left[:, j - r]          # lower triangle: knot differences
+            with np.errstate(divide="ignore", invalid="ignore"):
+                temp = np.where(ndu[:, j, r] != 0, ndu[:, r, j - 1] / ndu[:, j, r], 0.0)
+            ndu[:, r, j] = saved + right[:, r + 1] * temp
+            saved = left[:, j - r] * temp
+        ndu[:, j, j] = saved
+    D = min(int(derivatives), p)
+    out = np.zeros((k, int(derivatives) + 1, p + 1))
+    out[:, 0] = ndu[:, :, p]
+    a = np.zeros((k, 2, p + 1))
+    for r in range(p + 1):
+        a[:] = 0.0
+        s1, s2 = 0, 1
+        a[:, 0, 0] = 1.0
+        for d in range(1, D + 1):
+            dd = np.zeros(k)
+            rk, pk = r - d, p - d
+            if r >= d:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    a[:, s2, 0] = np.where(ndu[:, pk + 1, rk] != 0, a[:, s1, 0] / ndu[:, pk + 1, rk], 0.0)
+                dd = a[:, s2, 0] * ndu[:, rk, pk]
+            j1 = 1 if rk >= -1 else -rk
+            j2 = d - 1 if r - 1 <= pk else p - r
+            for j in range(j1, j2 + 1):
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    a[:, s2, j] = np.where(ndu[:, pk + 1, rk + j] != 0,
+                                           (a[:, s1, j] - a[:, s1, j - 1]) / ndu[:, pk + 1, rk + j], 0.0)
+                dd = dd + a[:, s2, j] * ndu[:, rk + j, pk]
+            if r <= pk:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    a[:, s2, d] = np.where(ndu[:, pk + 1, r] != 0, -a[:, s1, d - 1] / ndu[:, pk + 1, r], 0.0)
+                dd = dd + a[:, s2, d] * ndu[:, r, pk]
+            out[:, d, r] = dd
+            s1, s2 = s2, s1
+    fac = float(p)
+    for d in range(1, D + 1):
+        out[:, d] *= fac
+        fac *= p - d
+    return span, out
 
 
 class BSplineSurface(Surface):
@@ -252,6 +307,7 @@ class BSplineSurface(Surface):
         self.poles, self.weights = P, W
         self.u_knots, self.v_knots, self.u_degree, self.v_degree = tu, tv, pu, pv
         self.rational = weights is not None and not np.allclose(W, W.flat[0])
+        self._homogeneous = np.concatenate([P * W[..., None], W[..., None]], axis=-1)   # (nu, nv, 4)
 
     @classmethod
     def from_knots_mults(cls, poles, u_knots, u_mults, v_knots, v_mults, u_degree, v_degree, weights=None, **kw):
@@ -270,15 +326,16 @@ class BSplineSurface(Surface):
         (u0, u1), (v0, v1) = self.domain
         u = np.clip(np.atleast_1d(np.asarray(u, dtype=float)), u0, u1)
         v = np.clip(np.atleast_1d(np.asarray(v, dtype=float)), v0, v1)
-        H = np.concatenate([self.poles * self.weights[..., None], self.weights[..., None]], axis=-1)  # (nu, nv, 4)
-        Bu = [_basis(self.u_knots, self.u_degree, u, d) for d in range(3)]
-        Bv = [_basis(self.v_knots, self.v_degree, v, d) for d in range(3)]
-        nu, nv = H.shape[:2]
-        k = len(u)
+        H = self._homogeneous
+        pu, pv = self.u_degree, self.v_degree
+        su, Nu = basis_functions(self.u_knots, pu, u)
+        sv, Nv = basis_functions(self.v_knots, pv, v)
+        iu = (su - pu)[:, None] + np.arange(pu + 1)                   # (k, pu+1)
+        iv = (sv - pv)[:, None] + np.arange(pv + 1)
+        C = H[iu[:, :, None], iv[:, None, :]]                          # (k, pu+1, pv+1, 4)
 
         def ev(a, b):
-            T = (Bu[a] @ H.reshape(nu, nv * 4)).reshape(k, nv, 4)
-            return np.einsum("kj,kjc->kc", Bv[b], T)
+            return np.einsum("ki,kj,kijc->kc", Nu[:, a], Nv[:, b], C)
 
         A, Au, Av, Auu, Auv, Avv = ev(0, 0), ev(1, 0), ev(0, 1), ev(2, 0), ev(1, 1), ev(0, 2)
         w, wu, wv, wuu, wuv, wvv = (X[:, 3:] for X in (A, Au, Av, Auu, Auv, Avv))
