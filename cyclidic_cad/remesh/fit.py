@@ -462,7 +462,7 @@ def fit_surface(mesh: PolygonMesh, *, smoothing: float = DEFAULT_SMOOTHING, reso
     extent = U.max(0)
     if not np.all(extent > 0):
         raise MeshError(f"{mesh.name}: the parameter image is degenerate", parameter="mesh")
-    su, sv = _spans(extent, mesh.area, len(used), resolution)
+    su, sv = _spans(extent, abs(_signed_areas(uv, mesh.triangles()).sum()), len(used), resolution)
     deg = 3
     tu, tv = _knots(0.0, extent[0], su), _knots(0.0, extent[1], sv)
     nu, nv = su + deg, sv + deg
