@@ -425,18 +425,69 @@ def main(argv=None, stdout=None, stderr=None) -> int:
         parser().print_help(out)
         return 2
     source = getattr(args, "source", None) or getattr(args, "input", None)
+    from .safety import Terminated, handle_signals, os_error_is_input, received
     try:
-        return COMMANDS[args.command](args, out)
+        with handle_signals(), _numpy_quiet():
+            try:
+                return COMMANDS[args.command](args, out)
+            except ImportError:
+                if received() is not None:  # a signal during an import comes out as ImportError
+                    raise Terminated(received()) from None
+                raise
     except CyclidicInputError as exc:
-        err.write(_message(exc, source if source and os.path.exists(str(source)) else None) + "\n")
+        err.write(_message(exc, source if source and _exists(source) else None) + "\n")
         return 2
-    except KeyboardInterrupt:
-        err.write(f"{PROG}: interrupted\n")
-        return 130
+    except (KeyboardInterrupt, Terminated) as exc:
+        signum = getattr(exc, "signum", 2)
+        import signal as _signal
+        err.write(f"{PROG}: interrupted ({_signal.Signals(signum).name}); nothing was written\n")
+        return 128 + signum
+    except MemoryError:
+        err.write(f"{PROG}: error: out of memory: the model is too large for this machine (fewer panels, "
+                  "a coarser mesh or --panels none)\n")
+        return 2
+    except OSError as exc:
+        if not os_error_is_input(exc):
+            return _internal(exc, err)
+        where = exc.filename if exc.filename is not None else ""
+        err.write(f"{PROG}: error: {where}{': ' if where else ''}{exc.strerror or exc}\n")
+        return 2
     except Exception as exc:  # noqa: BLE001 - the internal-error exit
-        err.write(f"{PROG}: internal error: {type(exc).__name__}: {exc}\n")
-        if os.environ.get("CYCLIDIC_DEBUG"):
-            traceback.print_exc(file=err)
-        else:
-            err.write(f"{PROG}: (set CYCLIDIC_DEBUG=1 for the traceback)\n")
-        return 1
+        return _internal(exc, err)
+
+
+def _exists(path) -> bool:
+    try:
+        return os.path.exists(str(path))
+    except (ValueError, OSError):  # NUL bytes, names too long
+        return False
+
+
+class _numpy_quiet:
+    """numpy floating-point warnings off for a command: every problem is reported as an error
+    naming its place, not as a RuntimeWarning on stderr."""
+
+    def __enter__(self):
+        import warnings
+
+        import numpy as np
+        self._np = np.seterr(all="ignore")
+        self._w = warnings.catch_warnings()
+        self._w.__enter__()
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return self
+
+    def __exit__(self, *exc):
+        import numpy as np
+        self._w.__exit__(*exc)
+        np.seterr(**self._np)
+        return False
+
+
+def _internal(exc, err):
+    err.write(f"{PROG}: internal error: {type(exc).__name__}: {exc}\n")
+    if os.environ.get("CYCLIDIC_DEBUG"):
+        traceback.print_exception(exc, file=err)
+    else:
+        err.write(f"{PROG}: (set CYCLIDIC_DEBUG=1 for the traceback)\n")
+    return 1

@@ -13,6 +13,7 @@ Every stage is a function so that the templates, the tests and the command line 
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -29,6 +30,7 @@ from ..mesh_io import NetSpec, read_source
 from ..net import CyclidicNet
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
 from .progress import Progress, status
+from .safety import OutputError, check_name, check_targets, child_dies_with_parent, commit
 
 __all__ = ["Source", "BuildOptions", "RemeshOptions", "load", "make_net", "measure_net", "build", "FORMATS", "parse_panels",
            "UNIT_METRES"]
@@ -143,7 +145,7 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
                                              f"{sorted(set(pm.face_sizes.tolist()))}); --remesh never forbids "
                                              "remeshing it", parameter="remesh")
                 src = _remeshed_source(pm, source, ext.lstrip("."), base, ropt, tol,
-                                       "not a quad mesh", pm.mean_edge_length())
+                                       "not a quad mesh", pm.mean_edge_length)
                 src.timings["load"] = time.perf_counter() - t0
                 return src
             spec = NetSpec(quad, name=base)
@@ -378,14 +380,16 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     T = _Timer()
     t_all = time.perf_counter()
     spec = src.spec
+    out_dir = os.path.abspath(opts.out)
     name = opts.name or spec.name or "model"
-    if not name or any(c in name for c in "/\\\0") or name.startswith("."):
-        raise CyclidicInputError(f"bad output name {name!r}", parameter="name")
+    check_name(name, option="--name" if opts.name else "the model's name (set another with --name)")
     in_unit = spec.unit or "m"
     out_unit = opts.unit or in_unit
     if out_unit not in UNIT_METRES:
         raise CyclidicInputError(f"--unit must be m or mm, got {out_unit!r}", parameter="unit")
     factor = UNIT_METRES[in_unit] / UNIT_METRES[out_unit]   # model coordinates -> output unit
+    _check_out_dir(out_dir, opts.out)
+    check_targets([os.path.join(out_dir, f"{name}.{e}") for e in _outputs(opts.formats, src)])
     with T("net"):
         net, frame_info = make_net(spec, opts.fair, opts.tol)
     if factor != 1.0:
@@ -425,15 +429,11 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         report.update({"panels": 0, "beams": 0, "members": 0, "nodes": 0, "max_panel_planarity": 0.0,
                        "max_node_torsion_rad": 0.0, "max_offset_error": 0.0})
     fmts = tuple(opts.formats)
-    out_dir = os.path.abspath(opts.out)
-    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
-        raise CyclidicInputError(f"--out {opts.out}: exists and is not a directory", parameter="out")
-    created = not os.path.exists(out_dir)
-    os.makedirs(out_dir, exist_ok=True)
-    tmp = tempfile.mkdtemp(prefix=f".{name}.", suffix=".part", dir=out_dir)
     written = []
     checker = None
+    created, tmp = False, None
     try:
+        created, tmp = _staging(out_dir, name)
         def path(ext):
             return os.path.join(tmp, f"{name}.{ext}")
         needs_occ = any(f in fmts for f in ("step", "brep", "glb", "stl"))
@@ -500,20 +500,65 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         os.umask(umask)
         for e in written + ["report.json"]:
             os.chmod(path(e), 0o666 & ~umask)  # temporary files are private; the results are not
-            os.replace(path(e), os.path.join(out_dir, f"{name}.{e}"))
+        commit([(path(e), os.path.join(out_dir, f"{name}.{e}")) for e in written + ["report.json"]], tmp)
+        shutil.rmtree(tmp, ignore_errors=True)
     except BaseException:
         if checker is not None:
             checker.kill()
-        shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
         if created:
             try:
                 os.rmdir(out_dir)
             except OSError:
                 pass
         raise
-    shutil.rmtree(tmp, ignore_errors=True)
     report["out_dir"] = out_dir
     return report
+
+
+def _outputs(formats, src) -> list:
+    """The extensions of every file a build with ``formats`` writes for ``src``."""
+    out = [f for f in FORMATS if f in formats]
+    if "png" in formats and src.remesh is not None:
+        out.append("deviation.png")
+    return out + ["report.json"]
+
+
+def _check_out_dir(out_dir: str, given: str) -> None:
+    """Refuse (exit 2) an ``--out`` that is not a directory or cannot be written, before any work."""
+    if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
+        raise OutputError(f"--out {given}: exists and is not a directory", parameter="out")
+    probe = out_dir
+    while not os.path.lexists(probe):
+        parent = os.path.dirname(probe)
+        if parent == probe:
+            break
+        probe = parent
+    if not os.path.isdir(probe):
+        raise OutputError(f"--out {given}: {probe} is not a directory", parameter="out")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise OutputError(f"--out {given}: {probe} is not writable", parameter="out")
+
+
+def _staging(out_dir: str, name: str):
+    """``(created, staging folder)``: make ``out_dir`` if needed and a private staging folder in it."""
+    created = not os.path.exists(out_dir)
+    tmp = None
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+        tmp = tempfile.mkdtemp(prefix=f".{name}.", suffix=".part", dir=out_dir)
+        return created, tmp
+    except BaseException as exc:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        if created:
+            with contextlib.suppress(OSError):
+                os.rmdir(out_dir)
+        if isinstance(exc, OSError):
+            raise OutputError(f"--out {out_dir}: cannot write there ({exc.strerror or exc})",
+                              parameter="out") from None
+        raise
 
 
 def _occ_model(net, fab, name, T, report, stream):
@@ -558,6 +603,7 @@ class _StepCheck:
         self.expected = int(expected_faces)
         self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", path, str(int(surface_faces))],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     preexec_fn=child_dies_with_parent,
                                      cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 
     def result(self):
