@@ -1,1 +1,21 @@
-"""n-sided openings around irregular vertices (work in progress)."""
+"""n-sided openings around irregular vertices, frame closure around them, and caps.
+
+A cyclidic net needs valence 4 at every interior vertex (a curvature-line parametrisation has
+90° corners).  Around an irregular vertex this package removes the star, which leaves an
+``n``-sided opening bounded by a loop of mesh edges
+(:func:`~cyclidic_cad.openings.topology.make_openings`); adds to the circular optimisation the
+condition that the frame carried around the opening comes back to itself
+(:class:`~cyclidic_cad.openings.holonomy.HolonomyConstraint`, 9 rows / 3 independent per
+opening); and closes each opening by a sphere or a plane containing its boundary arcs
+(:mod:`cyclidic_cad.openings.caps`).  :func:`build_openings` does it all.
+
+Pure numpy/scipy.  See ``docs/openings.md``.
+"""
+from .build import OpeningsResult, build_openings, closure_residuals, seed_frame
+from .caps import CAP_KINDS, Cap, CapConstraint, fit_cap, loop_sides
+from .holonomy import Crossings, HolonomyConstraint, loop_factors, rotation_angle_axis, seed_path
+from .topology import Opening, OpeningError, OpeningSet, make_openings
+
+__all__ = ["build_openings", "OpeningsResult", "closure_residuals", "seed_frame", "make_openings", "Opening",
+           "OpeningSet", "OpeningError", "HolonomyConstraint", "Crossings", "loop_factors", "seed_path",
+           "rotation_angle_axis", "Cap", "CapConstraint", "fit_cap", "loop_sides", "CAP_KINDS"]

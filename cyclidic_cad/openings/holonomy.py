@@ -57,6 +57,7 @@ class Crossings:
         K = crease_matrix(phi)
         Ps = np.where(_parity(self.sides)[:, None, None] == 1, SWAP, np.eye(3))
         Pr = np.where(_parity(self.r)[:, None, None] == 1, SWAP, np.eye(3))
+        self.Ps, self.K, self.Pr = Ps, K, Pr
         B = np.eye(3)
         for j in range(k):
             B = B @ Ps[j] @ K[j] @ Pr[j]
@@ -77,6 +78,19 @@ class Crossings:
 
     def factors(self, X):
         return self.A(X), self.B
+
+    def chain_frames(self, X, F) -> np.ndarray:
+        """``(k, 3, 3)``: corner-0 frames of ``faces[0..k-1]`` when the first has ``F: (3, 3)``."""
+        k = len(self.faces)
+        out = np.empty((k, 3, 3))
+        if not k:
+            return out
+        Ls = _corner_left(X[self.face_vertices], self.sides)
+        Lr = _corner_left(X[self.next_vertices], self.r)
+        out[0] = F
+        for j in range(k - 1):
+            out[j + 1] = Lr[j].T @ Ls[j] @ out[j] @ self.Ps[j] @ self.K[j] @ self.Pr[j]
+        return out
 
 
 def loop_factors(mesh: QuadMesh, opening, X=None, edge_angles=None):
