@@ -267,8 +267,8 @@ class PolygonMesh:
             a, b = divmod(int(sk[rep[0]]), n)
             fs = fid[key == sk[rep[0]]]
             raise MeshError(f"{self.name}: edge {a}-{b} is used in the same direction by faces {fs.tolist()}: the "
-                            "faces are not consistently oriented (or the edge is non-manifold)", edge=(a, b),
-                            face=int(fs[0]))
+                            "faces are not consistently oriented (or the edge is non-manifold)",
+                            edge=(min(a, b), max(a, b)), face=int(fs[0]))
         lo, hi = np.minimum(he[:, 0], he[:, 1]), np.maximum(he[:, 0], he[:, 1])
         ukey, cnt = np.unique(lo * n + hi, return_counts=True)
         if np.any(cnt > 2):

@@ -172,7 +172,8 @@ def test_resolution_and_smoothing_options():
     # about 9 vertices per square span
     T = mesh.triangles()
     a, b, c = auto.uv[T[:, 0]], auto.uv[T[:, 1]], auto.uv[T[:, 2]]
-    area_uv = 0.5 * np.abs(np.cross(b - a, c - a)).sum()
+    d1, d2 = b - a, c - a
+    area_uv = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]).sum()
     span_area = np.prod(auto.surface.domain[:, 1] - auto.surface.domain[:, 0]) / (su * sv)
     assert 5 <= mesh.n_vertices * span_area / area_uv <= 10
     assert auto.lam == pytest.approx((1.5 * mesh.mean_edge_length) ** 6)
