@@ -86,7 +86,8 @@ class CyclidicNet:
         bad, val = irregular_vertices(mesh)
         if bad.size:
             # topology first: no vertex motion (circularize) can repair it
-            err = MeshError(irregular_message(bad, val), vertex=bad[0])
+            from .openings.topology import irregular_advice   # which option applies (issue 11)
+            err = MeshError(irregular_message(bad, val) + "; " + irregular_advice(mesh, bad), vertex=bad[0])
             err.vertices = bad
             raise err
         mesh.validate(tol, circular=True)

@@ -14,8 +14,8 @@ Pure numpy/scipy.  See ``docs/openings.md``.
 from .build import OpeningsResult, build_openings, closure_residuals, seed_frame
 from .caps import CAP_KINDS, Cap, CapConstraint, fit_cap, loop_sides
 from .holonomy import Crossings, HolonomyConstraint, loop_factors, rotation_angle_axis, seed_path
-from .topology import Opening, OpeningError, OpeningSet, make_openings
+from .topology import Opening, OpeningError, OpeningSet, irregular_advice, make_openings
 
 __all__ = ["build_openings", "OpeningsResult", "closure_residuals", "seed_frame", "make_openings", "Opening",
-           "OpeningSet", "OpeningError", "HolonomyConstraint", "Crossings", "loop_factors", "seed_path",
+           "OpeningSet", "OpeningError", "irregular_advice", "HolonomyConstraint", "Crossings", "loop_factors", "seed_path",
            "rotation_angle_axis", "Cap", "CapConstraint", "fit_cap", "loop_sides", "CAP_KINDS"]

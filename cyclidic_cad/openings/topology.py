@@ -31,11 +31,11 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ..errors import MeshError
+from ..errors import CyclidicInputError, MeshError
 from ..mesh import QuadMesh
 from ..net import irregular_vertices
 
-__all__ = ["Opening", "OpeningSet", "OpeningError", "make_openings"]
+__all__ = ["Opening", "OpeningSet", "OpeningError", "make_openings", "irregular_advice"]
 
 
 class OpeningError(MeshError):
@@ -232,3 +232,18 @@ def _ring_chain(mesh: QuadMesh, loop, boundary, centres):
     if not chain_f:
         raise OpeningError(f"the opening around vertex {int(centres[0])} has no ring of faces", vertex=int(centres[0]))
     return np.array(chain_f, dtype=np.int64), np.array(chain_s, dtype=np.int64)
+
+
+def irregular_advice(mesh: QuadMesh, vertices) -> str:
+    """Which option applies to the irregular interior ``vertices: (k,) int`` of ``mesh``: one
+    sentence for error messages (openings when every star stays inside the mesh, otherwise the
+    vertex whose star reaches the boundary; principal remeshing always)."""
+    try:
+        ops = make_openings(mesh, vertices)
+        sides = sorted({o.n_sides for o in ops.openings})
+        return (f"options: openings (cyclidic_cad.openings.build_openings(mesh): {len(ops.openings)} openings with "
+                f"{'/'.join(map(str, sides))} sides, the frame closed around each, caps) or principal remeshing "
+                "(cyclidic_cad.remesh) for a layout without irregular vertices")
+    except CyclidicInputError as err:
+        return (f"options: openings do not apply as they stand ({err}); "
+                "use principal remeshing (cyclidic_cad.remesh) for a layout without irregular vertices")

@@ -114,3 +114,18 @@ def test_sphere_caps_on_dome():
             # Joachimsthal: the net is tangent to the cap sphere along the boundary
             radial = (P[0] - cap.centre) / np.linalg.norm(P[0] - cap.centre, axis=1)[:, None]
             assert np.abs(np.abs(np.einsum("ij,ij->i", radial, N[0])) - 1).max() < 1e-8
+
+
+def test_valence_error_lists_vertices_and_says_which_option_applies():
+    from cyclidic_cad.errors import MeshError
+    mesh = cube_sphere_dome(4)
+    with pytest.raises(MeshError) as e:
+        CyclidicNet(mesh, seed_frame(mesh, 0))
+    msg = str(e.value)
+    assert msg.startswith("4 interior vertices are irregular (4 of valence 3): 0 (valence 3), 4 (valence 3), "
+                          "20 (valence 3), 24 (valence 3)")
+    assert "build_openings" in msg and "4 openings with 3 sides" in msg
+    small = sector_disk(5, k=1)            # the star is the whole mesh: openings do not apply
+    with pytest.raises(MeshError) as e:
+        CyclidicNet(small, seed_frame(small, 0))
+    assert "openings do not apply" in str(e.value) and "remesh" in str(e.value)
