@@ -64,10 +64,13 @@ from ..tolerance import DEFAULT_TOLERANCE, Tolerance
 from .polymesh import PolygonMesh
 from .surface import BSplineSurface
 
-__all__ = ["fit_surface", "FittedSurface", "FitError", "parametrize", "DEFAULT_SMOOTHING",
+__all__ = ["fit_surface", "FittedSurface", "FitError", "parametrize", "DEFAULT_SMOOTHING", "SMOOTHING_LADDER",
+           "AUTO_RMS",
            "VERTICES_PER_SPAN", "MAX_SPANS"]
 
 DEFAULT_SMOOTHING = 1.5
+SMOOTHING_LADDER = (1.5, 1.0, 0.7, 0.5, 0.35, 0.25)
+AUTO_RMS = 0.1
 VERTICES_PER_SPAN = 9.0
 MAX_SPANS = 256
 PLANE_MAX_TILT = math.radians(60.0)
@@ -422,7 +425,7 @@ def smoothing_matrix(tu, tv, degree: int = 3, order: int = 3):
     return sum(math.comb(order, j) * kron(Gu[order - j], Gv[j]) for j in range(order + 1)).tocsc()
 
 
-def fit_surface(mesh: PolygonMesh, *, smoothing: float = DEFAULT_SMOOTHING, resolution=None,
+def fit_surface(mesh: PolygonMesh, *, smoothing="auto", resolution=None,
                 parametrization: str = "auto", order: int = 3,
                 tol: Tolerance = DEFAULT_TOLERANCE) -> FittedSurface:
     """Fit a smooth cubic B-spline surface to a disk-topology polygon mesh.
@@ -433,9 +436,12 @@ def fit_surface(mesh: PolygonMesh, *, smoothing: float = DEFAULT_SMOOTHING, reso
         A :class:`PolygonMesh`, a topological disk (one boundary loop, Euler characteristic 1,
         one piece); anything else is a ``MeshError`` saying what it is.
     smoothing:
-        Dimensionless; the thin-plate weight is ``lambda = (smoothing * mean_edge_length)^4``
-        (module docstring).  0 gives a pure least-squares fit (only safe when every span holds
-        enough vertices).
+        ``"auto"`` (default): the first of :data:`SMOOTHING_LADDER` (1.5, 1, 0.7, 0.5, 0.35,
+        0.25) whose fit keeps the rms vertex residual within :data:`AUTO_RMS` (0.1) mean edge
+        lengths (so smooth, finely meshed surfaces get the strong filter and coarse meshes of
+        strongly curved shapes are not flattened).  A number: that factor, fixed; the weight is
+        ``lambda = (smoothing * mean_edge_length)^(2 order)`` (module docstring).  0 gives a
+        pure least-squares fit (only safe when every span holds enough vertices).
     resolution:
         ``None``: about :data:`VERTICES_PER_SPAN` vertices per square knot span.  An int: spans
         along the longer parameter side (the other side in proportion).  ``(nu, nv)``: spans
@@ -448,7 +454,8 @@ def fit_surface(mesh: PolygonMesh, *, smoothing: float = DEFAULT_SMOOTHING, reso
     if not isinstance(mesh, PolygonMesh):
         raise MeshError("fit_surface needs a PolygonMesh (read one with cyclidic_cad.remesh.readers.read_mesh)",
                         parameter="mesh")
-    if not (np.isfinite(smoothing) and smoothing >= 0):
+    auto = isinstance(smoothing, str) and smoothing == "auto"
+    if not auto and not (isinstance(smoothing, (int, float)) and np.isfinite(smoothing) and smoothing >= 0):
         raise MeshError(f"smoothing must be a finite number >= 0, got {smoothing!r}", parameter="smoothing")
     from scipy.sparse.linalg import splu
     if order not in (2, 3):
@@ -468,20 +475,25 @@ def fit_surface(mesh: PolygonMesh, *, smoothing: float = DEFAULT_SMOOTHING, reso
     nu, nv = su + deg, sv + deg
     A = _tensor_design(np.clip(U[:, 0], 0, extent[0]), np.clip(U[:, 1], 0, extent[1]), tu, tv, deg)
     w = mesh.vertex_areas()[used]
-    lam = (float(smoothing) * h) ** (2 * order)
     S = smoothing_matrix(tu, tv, deg, order)
     AtW = A.T.multiply(w[None, :]).tocsr()
-    N = (AtW @ A + lam * S).tocsc()
-    rhs = AtW @ mesh.vertices[used]
-    try:
-        C = splu(N).solve(np.ascontiguousarray(rhs))
-    except RuntimeError:
-        raise MeshError(f"{mesh.name}: the fit is singular with {su} x {sv} spans and smoothing {smoothing}: use "
-                        "a positive smoothing or a coarser resolution", parameter="smoothing") from None
+    AtWA = AtW @ A
+    rhs = np.ascontiguousarray(AtW @ mesh.vertices[used])
+    ladder = SMOOTHING_LADDER if auto else (float(smoothing),)
+    for s in ladder:
+        lam = (s * h) ** (2 * order)
+        try:
+            C = splu((AtWA + lam * S).tocsc()).solve(rhs)
+        except RuntimeError:
+            raise MeshError(f"{mesh.name}: the fit is singular with {su} x {sv} spans and smoothing {s}: use "
+                            "a positive smoothing or a coarser resolution", parameter="smoothing") from None
+        r = np.linalg.norm(A @ C - mesh.vertices[used], axis=1)
+        if np.sqrt(np.mean(r * r)) <= AUTO_RMS * h:
+            break
+    smoothing = s
     poles = C.reshape(nu, nv, 3)
     outline = uv[loop]
     surf = BSplineSurface(poles, tu, tv, deg, deg, outline=outline, name=mesh.name)
-    r = np.linalg.norm(A @ C - mesh.vertices[used], axis=1)
     sc = mesh.scale
     err = FitError(float(r.max()), float(np.sqrt(np.mean(r * r))), float(r.max() / sc),
                    float(np.sqrt(np.mean(r * r)) / sc))

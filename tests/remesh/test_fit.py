@@ -176,7 +176,9 @@ def test_resolution_and_smoothing_options():
     area_uv = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]).sum()
     span_area = np.prod(auto.surface.domain[:, 1] - auto.surface.domain[:, 0]) / (su * sv)
     assert 5 <= mesh.n_vertices * span_area / area_uv <= 10
-    assert auto.lam == pytest.approx((1.5 * mesh.mean_edge_length) ** 6)
+    assert auto.smoothing in (1.5, 1.0, 0.7, 0.5, 0.35, 0.25)
+    assert auto.lam == pytest.approx((auto.smoothing * mesh.mean_edge_length) ** 6)
+    assert auto.fit_error.rms <= 0.1 * mesh.mean_edge_length or auto.smoothing == 0.25
     rough = fit_surface(mesh, smoothing=0.3)
     assert rough.fit_error.max < auto.fit_error.max
     with pytest.raises(MeshError):
@@ -242,3 +244,48 @@ def test_plane_projection_that_folds_is_refused():
         parametrize(mesh, "plane")
     uv, method, _ = parametrize(mesh, "auto")
     assert method in ("lscm", "harmonic")
+
+
+# ---------------------------------------------------------------------- real meshes (tests/data/real)
+REAL = __import__("os").path.join(__import__("os").path.dirname(__file__), "..", "data", "real")
+
+
+def test_real_compas_hypar_is_reproduced():
+    """COMPAS's hypar.obj lies on z = 0.24 (x - 2.5)(y - 2.5) + 1.5 (SOURCES.md): the fit is that
+    quadric, and its principal directions are the closed-form ones."""
+    import os
+    from cyclidic_cad.remesh.readers import read_mesh
+    path = os.path.join(REAL, "compas", "hypar.obj")
+    if not os.path.exists(path):
+        pytest.skip("tests/data/real not present")
+    fit = fit_surface(read_mesh(path))
+    u, v, ins = fit.surface.sample(40)
+    P = fit.surface.points(u[ins], v[ins])
+    x, y = P[:, 0] - 2.5, P[:, 1] - 2.5
+    assert np.abs(P[:, 2] - (0.24 * x * y + 1.5)).max() < 1e-9
+    a = 0.24
+    E, G = 1 + (a * y) ** 2, 1 + (a * x) ** 2
+    xu = np.stack([np.ones_like(x), 0 * x, a * y], -1)
+    xv = np.stack([0 * x, np.ones_like(x), a * x], -1)
+    s = np.sqrt(G / E)[:, None]
+    d, _ = principal_directions(fit.surface.derivatives(u[ins], v[ins]))
+    ang = np.minimum(axis_angle(d[:, 0], s * xu + xv), axis_angle(d[:, 0], s * xu - xv))
+    assert ang.max() < 1e-4
+
+
+@pytest.mark.parametrize("name", ["compas/quadmesh.obj", "compas/quadmesh_planar.obj", "compas/tubemesh.obj"])
+def test_real_vaults_fit_within_a_fraction_of_an_edge(name):
+    import os
+    from cyclidic_cad.remesh.distance import point_mesh_distance
+    from cyclidic_cad.remesh.readers import read_mesh
+    path = os.path.join(REAL, *name.split("/"))
+    if not os.path.exists(path):
+        pytest.skip("tests/data/real not present")
+    mesh = read_mesh(path)
+    fit = fit_surface(mesh)
+    h = mesh.mean_edge_length
+    assert fit.fit_error.rms <= 0.1 * h
+    # independent measure: exact distances of surface samples to the mesh's triangles
+    u, v, ins = fit.surface.sample(40)
+    d, _, _ = point_mesh_distance(fit.surface.points(u[ins], v[ins]), mesh.vertices, mesh.triangles())
+    assert d.max() <= 0.5 * h
