@@ -22,8 +22,10 @@ from ..arcs import arc_circle
 from ..atomic import atomic_write_text
 from ..net import CyclidicNet
 from ..tolerance import Tolerance
+from .joints import arc_extreme, arc_parameter, convex_slab_max, cylinder_support, polyhedron_edges
 from .layout import PanelLayout, panel_layout
-from .solids import FabricationError, MemberSet, NodeSet, PlanarSolids, beam_solids, member_set, panel_solids
+from .solids import (BEAM_FACES, FabricationError, MemberSet, NodeSet, PlanarSolids, beam_solids, member_profiles,
+                     member_set, panel_solids)
 
 __all__ = ["FabricationSpec", "FabricationModel", "FabricationReport", "fabricate", "BEAM_FAMILIES", "COLORS"]
 
@@ -46,20 +48,32 @@ class FabricationSpec:
     / ``"v"`` = one curvature direction), spanning ``[beam_offset, beam_offset + beam_height]``
     (default: just below the base surface), ``beam_width`` wide, ``beam_joint`` ``"mitre"`` or
     ``"square"``.  Members: curved members on every patch boundary arc when ``members``
-    (dimensions default to the beams').  Nodes: ``"none"``, ``"net"`` (net vertices) or
-    ``"all"`` (every panel vertex): cylinders of ``node_radius`` along the node axes spanning the
-    beams' height (or ``node_offset`` / ``node_height``).
+    (dimensions default to the beams'); they replace the straight beams on the patch
+    boundaries (no beam is built on a panel edge where a member runs; ``members=False`` for
+    straight beams there).  Nodes: ``"none"``, ``"net"`` (net vertices) or ``"all"`` (every
+    panel vertex): cylinders of ``node_radius`` along the node axes spanning the beams' height
+    (or ``node_offset`` / ``node_height``).
+
+    ``panel_thickness``, ``beam_height``, ``beam_width`` left ``None`` are derived from the
+    shortest panel edge ``L`` (:func:`derived_dimensions`: width ``0.08 L``, height ``2.5 x``
+    width, thickness ``0.5 x`` width, two significant digits) and listed in the report's
+    ``extra["derived"]``.
+
+    The solids fit (see ``docs/fabrication.md``): beam tops follow the bottoms of the two panels
+    they carry; members are lowered by the sagitta of the boundary arcs over the panel chords;
+    beams end against the members they meet, members end against the members that run through
+    a net vertex, node cylinders are kept clear of (and their tops under) the parts they join.
     """
 
     counts: object = 1
     target: float | None = None
-    panel_thickness: float = 0.02
+    panel_thickness: float | None = None
     panel_offset: float = 0.0
     joint_gap: float = 0.0
     panels: bool = True
     beams: str = "all"
-    beam_height: float = 0.1
-    beam_width: float = 0.02
+    beam_height: float | None = None
+    beam_width: float | None = None
     beam_offset: float | None = None
     beam_joint: str = "mitre"
     members: bool = False
@@ -77,7 +91,7 @@ class FabricationSpec:
         if self.nodes not in ("none", "net", "all"):
             raise FabricationError(f"nodes must be 'none', 'net' or 'all', got {self.nodes!r}", parameter="nodes")
         for name in ("panel_thickness", "beam_height", "beam_width"):
-            if not getattr(self, name) > 0:
+            if getattr(self, name) is not None and not getattr(self, name) > 0:
                 raise FabricationError(f"{name} must be positive, got {getattr(self, name)}", parameter=name)
         if not self.joint_gap >= 0:
             raise FabricationError(f"joint_gap must be >= 0, got {self.joint_gap}", parameter="joint_gap")
@@ -92,6 +106,27 @@ class FabricationSpec:
         h = self.beam_height if self.member_height is None else self.member_height
         lo = -h if self.member_offset is None else self.member_offset
         return lo, lo + h
+
+
+def derived_dimensions(layout: PanelLayout) -> dict:
+    """Beam width ``0.08 L`` (``L`` the shortest panel edge), beam height ``2.5 x`` and panel
+    thickness ``0.5 x`` the width, rounded to two significant digits: what a model gets when
+    the user gives no dimensions, so that it builds at any scale and unit."""
+    L = float(layout.mesh.edge_lengths().min())
+    w = 0.08 * L
+    w = float(f"{w:.2g}")
+    return {"beam_width": w, "beam_height": float(f"{2.5 * w:.2g}"), "panel_thickness": float(f"{0.5 * w:.2g}")}
+
+
+def _resolve(spec: FabricationSpec, layout: PanelLayout):
+    """``spec`` with the missing dimensions derived from the panel size, and those names."""
+    from dataclasses import replace
+    missing = [k for k in ("panel_thickness", "beam_height", "beam_width") if getattr(spec, k) is None]
+    if not missing:
+        return spec, {}
+    d = derived_dimensions(layout)
+    got = {k: d[k] for k in missing}
+    return replace(spec, **got), got
 
 
 @dataclass
@@ -143,14 +178,17 @@ class FabricationModel:
 
     def __init__(self, layout: PanelLayout, spec: FabricationSpec):
         self.layout = layout
-        self.spec = spec
+        self.spec, self.derived = _resolve(spec, layout)
+        self.requested_spec = spec
         self.tol = layout.tol
+        self.fit = {}
         self._check_offsets()
         self.panels = self._panels() if spec.panels else None
         self.beam_edges = self._beam_edges()
-        self.beams = self._beams()
-        self.members = self._members() if spec.members else None
+        self._node_vertices = self._node_vertex_ids()
         self.nodes = self._nodes()
+        self.members = self._members() if spec.members else None
+        self.beams = self._beams()
 
     def _check_offsets(self):
         s = self.spec
@@ -222,20 +260,137 @@ class FabricationModel:
         on_net = lay.edge_net_edge >= 0
         sel = {"all": np.ones(n, bool), "none": np.zeros(n, bool), "boundaries": on_net, "interior": ~on_net,
                "u": lay.edge_direction == 0, "v": lay.edge_direction == 1}[fam]
+        if self.spec.members:
+            # the curved members run on the patch boundaries: no straight beam duplicates them
+            self.fit["beams_replaced_by_members"] = int(np.count_nonzero(sel & on_net))
+            sel = sel & ~on_net
         return np.nonzero(sel)[0]
+
+    def _panel_normals(self) -> np.ndarray:
+        """``(P, 3)``: unit normals of the base panels (the panels' bottom and top planes are
+        parallel to them), oriented along the node axes."""
+        q = self.layout.mesh.quads
+        n = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
 
     def _beams(self) -> PlanarSolids | None:
         if not len(self.beam_edges):
             return None
         lay = self.layout
         e = self.beam_edges
-        E = lay.mesh.edges[e]
-        V = lay.mesh.vertices
+        k = len(e)
+        pm = lay.mesh
+        E = pm.edges[e]
+        V = pm.vertices
         ax = lay.edge_axes[e]
         keys = lay.edge_axis_keys[e]
         lo, hi = self.spec.beam_range
-        return beam_solids(V[E[:, 0]], V[E[:, 1]], ax[:, 0], ax[:, 1], keys[:, 0], keys[:, 1], lo, hi,
-                           self.spec.beam_width, self.spec.beam_joint, self.edge_names(e))
+        w = self.spec.beam_width
+        p0, p1 = V[E[:, 0]], V[E[:, 1]]
+        # top faces: the bottoms of the panels on the + and - side of the central plane
+        pn = self._panel_normals()
+        ef = pm.edge_faces[e]
+        c = np.cross(p1 - p0, ax[:, 0] + ax[:, 1])
+        cen = pm.quads.mean(axis=1)
+        f_a = np.where(ef[:, 0] >= 0, ef[:, 0], ef[:, 1])
+        f_b = np.where(ef[:, 1] >= 0, ef[:, 1], ef[:, 0])
+        a_plus = np.einsum("ij,ij->i", cen[f_a] - p0, c) > 0
+        top = np.empty((k, 2, 3))
+        top[:, 0] = np.where(a_plus[:, None], pn[f_a], pn[f_b])
+        top[:, 1] = np.where(a_plus[:, None], pn[f_b], pn[f_a])
+        names = self.edge_names(e)
+        build = lambda st: beam_solids(p0, p1, ax[:, 0], ax[:, 1], keys[:, 0], keys[:, 1], lo, hi, w,  # noqa: E731
+                                       self.spec.beam_joint, names, top_normals=top, stops=st,
+                                       stop_in_mitre=np.ones(2 * k, bool))
+        # ---- stops: against members, node cylinders, and (no members) the beams along a crease
+        P = np.r_[p0, p1]
+        A = np.r_[ax[:, 0], ax[:, 1]]
+        D = np.r_[p1 - p0, p0 - p1]
+        Dp = D - np.einsum("ij,ij->i", D, A)[:, None] * A
+        Dp /= np.linalg.norm(Dp, axis=1, keepdims=True)
+        vid = np.r_[E[:, 0], E[:, 1]]
+        req = np.full(2 * k, -np.inf)
+        if self.members is not None:
+            ms = self.members
+            inc = self._vertex_net_edges()
+            for j in np.nonzero(np.isin(vid, list(inc)))[0]:
+                for me in inc[int(vid[j])]:
+                    req[j] = max(req[j], self._member_extent_near(ms, me, P[j], Dp[j], w + (hi - lo)))
+        if self.nodes is not None:
+            nid = self._node_index()
+            have = nid[vid] >= 0
+            j = np.nonzero(have)[0]
+            nd = self.nodes
+            ni = nid[vid[j]]
+            req[j] = np.maximum(req[j], cylinder_support(nd.base[ni], nd.axis[ni], nd.radius, nd.heights()[ni], Dp[j]))
+        stops = np.full((2 * k, 4), np.nan)
+        fin = np.isfinite(req)
+        stops[fin, :3] = -Dp[fin]
+        stops[fin, 3] = -req[fin]
+        bs = build(stops)
+        # crease vertices without members: beams across the crease end against the crease beams
+        cr = lay.edge_on_crease[e]
+        if cr.any() and self.members is None:
+            S = len(lay.side_vertex)
+            crease_at = {}
+            for b in np.nonzero(cr)[0]:
+                for v in E[b]:
+                    crease_at.setdefault(int(v), []).append(int(b))
+            edges = polyhedron_edges(BEAM_FACES)
+            cc = c / np.linalg.norm(c, axis=1, keepdims=True)
+            changed = False
+            for j in range(2 * k):
+                b = j % k
+                v = int(vid[j])
+                if cr[b] or v not in crease_at or np.r_[keys[:, 0], keys[:, 1]][j] >= S:
+                    continue
+                c0 = float(cc[b] @ p0[b])
+                r = max(convex_slab_max(bs.vertices[kb], edges, Dp[j], cc[b], c0 - 0.5 * w, c0 + 0.5 * w)
+                        for kb in crease_at[v])
+                if r > req[j]:
+                    req[j] = r
+                    changed = True
+            if changed:
+                fin = np.isfinite(req)
+                stops[fin, :3] = -Dp[fin]
+                stops[fin, 3] = -req[fin]
+                bs = build(stops)
+        self.fit["beam_ends_stopped"] = int(np.count_nonzero(np.isfinite(req)))
+        return bs
+
+    # ------------------------------------------------------------------ members
+    def _vertex_net_edges(self) -> dict:
+        """panel vertex -> net edges (members) whose arcs pass through or end at it."""
+        lay = self.layout
+        out = {}
+        ne = lay.edge_net_edge
+        for pe in np.nonzero(ne >= 0)[0]:
+            for v in lay.mesh.edges[pe]:
+                out.setdefault(int(v), set()).add(int(ne[pe]))
+        return out
+
+    @staticmethod
+    def _member_frame(ms: MemberSet, i: int):
+        """``(C, A, straight, start point, parameter range)`` of member ``i`` of a MemberSet."""
+        if ms.angle[i] == 0.0:
+            L = float(np.linalg.norm(ms.extrusion[i]))
+            return ms.axis_point[i], ms.axis_dir[i], ms.extrusion[i] / L, ms.profile[i, 0], L
+        return ms.axis_point[i], ms.axis_dir[i], None, ms.profile[i, 0], float(ms.angle[i])
+
+    def _member_extent_near(self, ms: MemberSet, i: int, x, m, reach: float) -> float:
+        """Largest ``m . y`` over member ``i`` within about ``reach`` (arc length) of point ``x``."""
+        C, A, st, ref, top = self._member_frame(ms, i)
+        if st is not None:
+            t = float(np.dot(np.asarray(x) - ref, st))
+            win = reach
+        else:
+            t = arc_parameter(x, C, A, ref, None)
+            rho = np.linalg.norm(np.cross(ms.profile[i] - C, A), axis=1).min()
+            win = min(np.pi / 2, 2.0 * reach / max(rho, 1e-300))
+        t0, t1 = max(0.0, t - win), min(top, t + win)
+        if t1 < t0:
+            return -np.inf
+        return arc_extreme(ms.profile[i], C, A, st, t0, t1, m, 1.0)
 
     def _members(self) -> MemberSet:
         lay = self.layout
@@ -249,6 +404,7 @@ class FabricationModel:
         for f in range(mesh.n_faces):
             g = lay.grid_ids[f]
             pv[mesh.faces[f]] = [g[0, 0], g[-1, 0], g[-1, -1], g[0, -1]]
+        self._net_to_panel_vertex = pv
         n0 = lay.vertex_axes[pv[E[:, 0]]]
         # on a crease edge the member takes the bisector of the two sides' normals.  An arc
         # leaving a crease vertex across the crease lies in one side; there the bisector
@@ -268,7 +424,135 @@ class FabricationModel:
         # project the node axis into the meridian plane (it is there up to rounding)
         n0 = n0 - np.einsum("ij,ij->i", n0, t)[:, None] * t
         n0 /= np.linalg.norm(n0, axis=1, keepdims=True)
-        return member_set(x0, x1, t, n0, centre, axis, angle, lo, hi, w, names, self.tol.angle)
+        k = len(E)
+        sdir = chord / np.linalg.norm(chord, axis=1, keepdims=True)
+        drop = self._member_drop(x0, t, n0, centre, axis, angle, straight, sdir, lo, hi, w)
+        geo = (x0, x1, t, n0, centre, axis, angle, lo - drop, hi - drop, w, names, self.tol.angle)
+        ms = member_set(*geo)
+        trim = self._member_trims(ms, E, t, chord, straight, pv, w, hi - lo)
+        self.fit["member_drop_max"] = float(drop.max()) if k else 0.0
+        self.fit["member_ends_trimmed"] = int(np.count_nonzero(trim > 0))
+        if np.any(trim > 0):
+            ms = member_set(*geo, trim=trim)
+        ms.data["drop"] = drop
+        return ms
+
+    def _member_drop(self, x0, t, n0, centre, axis, angle, straight, sdir, lo, hi, w) -> np.ndarray:
+        """``(k,)``: how far each member is lowered (along its node axes) so that no panel
+        along it reaches into it: the sagitta of the arc over the panel chords, and the tilt of
+        the panels across it.  Exact extreme over the member's section corners and centre
+        line between the chord's ends (plus a margin of the member's width)."""
+        k = len(x0)
+        drop = np.zeros(k)
+        if self.panels is None:
+            return drop
+        lay = self.layout
+        q = lay.mesh.quads
+        cen = q.mean(axis=1)
+        bottom = self.panels.planes[:, 0]
+        b0 = np.cross(t, n0)
+        sides = np.argwhere(lay.panel_side_net_edge >= 0)
+        for _ in range(4):
+            prof = member_profiles(x0, t, n0, lo - drop, hi - drop, w)
+            pen = np.zeros(k)
+            for p, s in sides:
+                i = int(lay.panel_side_net_edge[p, s])
+                st = sdir[i] if straight[i] else None
+                C, A = centre[i], axis[i]
+                ta = arc_parameter(q[p, s], C, A, x0[i], st)
+                tb = arc_parameter(q[p, (s + 1) % 4], C, A, x0[i], st)
+                if st is None:
+                    rho = np.linalg.norm(np.cross(prof[i] - C, A), axis=1).min()
+                    marg = w / max(rho, 1e-300)
+                    back = arc_parameter(cen[p], C, A, x0[i], None)
+                    from .solids import rotate_about
+                    cr = rotate_about(cen[p], C, A, -back)
+                else:
+                    marg = w
+                    cr = cen[p] - np.dot(cen[p] - x0[i], st) * st
+                side = np.sign(np.dot(cr - x0[i], b0[i]))
+                pts = [x0[i] + (lo - drop[i]) * n0[i], x0[i] + (hi - drop[i]) * n0[i]]
+                pts += [c for c in prof[i] if np.sign(np.dot(c - x0[i], b0[i])) == side]
+                t0, t1 = min(ta, tb) - marg, max(ta, tb) + marg
+                lim = angle[i] if st is None else float(np.linalg.norm(q[p, (s + 1) % 4] - q[p, s])) + 1e300
+                t0 = max(t0, -marg)
+                low = arc_extreme(np.array(pts), C, A, st, t0, min(t1, lim + marg), bottom[p, :3], -1.0)
+                pen[i] = max(pen[i], float(bottom[p, 3] - low))
+            if not np.any(pen > 1e-12 * lay.net.mesh.scale):
+                break
+            drop = drop + np.maximum(pen, 0.0) * 1.02
+        return drop
+
+    def _member_trims(self, ms: MemberSet, E, t, chord, straight, pv, w, h) -> np.ndarray:
+        """``(k, 2)``: what each member gives up at its start and end.  At a net vertex the two
+        members most nearly in line run through (they end in one common meridian plane); the
+        others end clear of them; all end clear of the node cylinder there."""
+        k = len(E)
+        trim = np.zeros((k, 2))
+        ch = chord / np.linalg.norm(chord, axis=1, keepdims=True)
+        away = np.stack([t, t - 2 * np.einsum("ij,ij->i", t, ch)[:, None] * ch], axis=1)  # (k, 2, 3)
+        crease = self.layout.net.crease_of_edge >= 0
+        ends = {}
+        for i in range(k):
+            for j in (0, 1):
+                ends.setdefault(int(E[i, j]), []).append((i, j))
+        nid = self._node_index()
+        nd = self.nodes
+        for v, lst in ends.items():
+            # two members in line (tangent-continuous) run through, in one common meridian plane;
+            # else one runs through (a crease member if there is one) and the others stop at it
+            through = []
+            best = -1.0 + 1e-6
+            for a in range(len(lst)):
+                for b in range(a + 1, len(lst)):
+                    (i, ei), (j, ej) = lst[a], lst[b]
+                    d = float(away[i, ei] @ away[j, ej])
+                    score = d - (1.0 if crease[i] and crease[j] else 0.0)
+                    if score < best - (1.0 if crease[i] and crease[j] else 0.0) and score < best:
+                        best, through = score, [lst[a], lst[b]]
+            if not through:
+                through = [min(lst, key=lambda x: (not crease[x[0]], x))]
+            node = nid[pv[v]] if nd is not None else -1
+            for i, ei in lst:
+                m = away[i, ei]
+                req = -np.inf
+                if node >= 0:
+                    req = float(cylinder_support(nd.base[node], nd.axis[node], nd.radius, nd.heights()[node], m))
+                if (i, ei) not in through:
+                    xv = self.layout.net.mesh.vertices[v]
+                    for ti, _ in through:
+                        req = max(req, self._member_extent_near(ms, ti, xv, m, 2 * w + h))
+                if not np.isfinite(req):
+                    continue
+                trim[i, ei] = self._solve_trim(ms, i, ei, m, req)
+        return trim
+
+    def _solve_trim(self, ms: MemberSet, i: int, end: int, m, req: float) -> float:
+        """Smallest cut at end ``end`` of member ``i`` after which ``m . x >= req`` on all of it."""
+        C, A, st, _, top = self._member_frame(ms, i)
+        # only the part near the node can meet what is there (an arc may turn back further on)
+        reach = 2.0 * (float(ms.data["width"][i]) + float(ms.data["height"][i]))
+        if st is None:
+            rho = np.linalg.norm(np.cross(ms.profile[i] - C, A), axis=1).min()
+            reach = min(np.pi / 2, reach / rho)
+
+        def ok(tau):
+            lo_, hi_ = (tau, min(top, tau + reach)) if end == 0 else (max(0.0, top - tau - reach), top - tau)
+            return arc_extreme(ms.profile[i], C, A, st, lo_, hi_, m, -1.0) >= req
+
+        if ok(0.0):
+            return 0.0
+        steps = np.linspace(0.0, 0.45 * top, 33)
+        good = [j for j in range(1, 33) if ok(steps[j])]
+        if not good:
+            raise FabricationError(f"member {ms.names[i]} is too short for the members/nodes it meets at its "
+                                   f"{'start' if end == 0 else 'end'}; use narrower members or smaller nodes",
+                                   parameter="member_width")
+        a, b = steps[good[0] - 1], steps[good[0]]
+        for _ in range(50):
+            mid = 0.5 * (a + b)
+            a, b = (a, mid) if ok(mid) else (mid, b)
+        return b
 
     def _member_names(self) -> list:
         mesh = self.layout.net.mesh
@@ -278,22 +562,56 @@ class FabricationModel:
         r = np.arange(mesh.n_edges)
         return [f"member_p{f}_s{s}" for f, s in zip(ef[r, pick].tolist(), es[r, pick].tolist())]
 
+    def _node_vertex_ids(self) -> np.ndarray:
+        s = self.spec
+        lay = self.layout
+        if s.nodes == "none":
+            return np.zeros(0, dtype=np.int64)
+        if s.nodes == "all":
+            return np.arange(lay.mesh.n_vertices)
+        return np.unique(np.concatenate([[g[0, 0], g[-1, 0], g[-1, -1], g[0, -1]] for g in lay.grid_ids]))
+
+    def _node_index(self) -> np.ndarray:
+        """``(V,)``: node of every panel vertex, -1 where there is none."""
+        out = np.full(self.layout.mesh.n_vertices, -1, dtype=np.int64)
+        out[self._node_vertices] = np.arange(len(self._node_vertices))
+        return out
+
     def _nodes(self) -> NodeSet | None:
         s = self.spec
         if s.nodes == "none":
             return None
         lay = self.layout
-        if s.nodes == "all":
-            verts = np.arange(lay.mesh.n_vertices)
-        else:
-            verts = np.unique(np.concatenate([[g[0, 0], g[-1, 0], g[-1, -1], g[0, -1]] for g in lay.grid_ids]))
+        verts = self._node_vertices
         lo, hi = s.beam_range
         if s.node_offset is not None:
             lo = s.node_offset
         h = (hi - lo) if s.node_height is None else s.node_height
         r = s.node_radius if s.node_radius is not None else 0.75 * s.beam_width
         ax = lay.vertex_axes[verts]
-        return NodeSet(self.vertex_names(verts), lay.mesh.vertices[verts] + lo * ax, ax, float(r), float(h))
+        top = np.full(len(verts), lo + h)
+        if self.panels is not None:
+            # the top disc stays under the bottoms of the panels around the node
+            nid = self._node_index()
+            bottom = self.panels.planes[:, 0]
+            X = lay.mesh.vertices
+            for p, fv in enumerate(lay.mesh.faces):
+                for v in fv:
+                    n = nid[v]
+                    if n < 0:
+                        continue
+                    nb, db = bottom[p, :3], bottom[p, 3]
+                    na = float(nb @ ax[n])
+                    if na >= 0:
+                        continue
+                    lim = (db + r * np.sqrt(max(0.0, 1 - na * na)) - float(nb @ X[v])) / na
+                    top[n] = min(top[n], lim)
+        heights = top - lo
+        if not np.all(heights > 0):
+            raise FabricationError("node cylinders have no height left under the panels; use a smaller node_radius",
+                                   parameter="node_radius")
+        self.fit["node_top_lowered_max"] = float((lo + h - top).max()) if len(top) else 0.0
+        return NodeSet(self.vertex_names(verts), lay.mesh.vertices[verts] + lo * ax, ax, float(r), heights)
 
     # ------------------------------------------------------------------ report
     def report(self) -> FabricationReport:
@@ -341,7 +659,8 @@ class FabricationModel:
             min_beam_length=float(bl.min()) if len(bl) else 0.0, max_beam_length=float(bl.max()) if len(bl) else 0.0,
             total_beam_length=float(bl.sum()),
             total_member_length=float(self.members.data["arc_length"].sum()) if self.members is not None else 0.0,
-            worst_solid_planarity=sp, min_solid_volume=vmin)
+            worst_solid_planarity=sp, min_solid_volume=vmin,
+            extra={"derived": dict(self.derived), "fit": dict(self.fit)})
 
     def cutting_list(self) -> str:
         """CSV text: one row per panel, beam and member with its id and dimensions."""

@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import CyclidicInputError
 
 __all__ = ["PlanarSolids", "MemberSet", "NodeSet", "FabricationError", "PANEL_FACES", "BEAM_FACES",
-           "intersect_planes", "polyhedron_volumes"]
+           "intersect_planes", "polyhedron_volumes", "member_profiles", "rotate_about"]
 
 
 class FabricationError(CyclidicInputError):
@@ -34,10 +34,12 @@ class FabricationError(CyclidicInputError):
 #: faces of a panel: bottom, top, then the side over panel edge k (corner k -> k+1)
 PANEL_FACES = ((0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7))
 PANEL_FACE_NAMES = ("bottom", "top", "side0", "side1", "side2", "side3")
-#: faces of a beam (12 vertices: per end axis-bottom, axis-top, +side bottom/top, -side bottom/top)
-BEAM_FACES = ((1, 3, 9, 7, 11, 5), (0, 4, 10, 6, 8, 2), (2, 8, 9, 3), (4, 5, 11, 10),
-              (0, 2, 3, 1), (0, 1, 5, 4), (6, 7, 9, 8), (6, 10, 11, 7))
-BEAM_FACE_NAMES = ("top", "bottom", "side+", "side-", "end0+", "end0-", "end1+", "end1-")
+#: faces of a beam (12 vertices: per end centre-bottom, centre-top, +side bottom/top, -side bottom/top).
+#: The top is two faces meeting on the top edge in the central plane: ``top+`` and ``top-`` bear on
+#: the panels on the + and - side of the beam (coplanar when one panel or a flat top is asked for).
+BEAM_FACES = ((1, 3, 9, 7), (0, 4, 10, 6, 8, 2), (2, 8, 9, 3), (4, 5, 11, 10),
+              (0, 2, 3, 1), (0, 1, 5, 4), (6, 7, 9, 8), (6, 10, 11, 7), (7, 11, 5, 1))
+BEAM_FACE_NAMES = ("top+", "bottom", "side+", "side-", "end0+", "end0-", "end1+", "end1-", "top-")
 
 
 def intersect_planes(A, B, C):
@@ -170,17 +172,26 @@ def _perp_basis(a):
 
 
 def beam_solids(p0, p1, a0, a1, key0, key1, lower: float, upper: float, width: float, joint: str = "mitre",
-                names=None) -> PlanarSolids:
+                names=None, top_normals=None, stops=None, stop_in_mitre=None) -> PlanarSolids:
     """Straight beams on edges ``p0 -> p1 (k, 3)`` with node axes ``a0, a1 (k, 3)``.
 
     The central plane holds the edge and both axes; the beam spans ``[lower, upper]`` along the
-    axes (top and bottom faces contain the offset edges and the central plane's normal), has
-    ``width`` symmetric about the central plane, and ends in planes containing the node axes.
+    axes, has ``width`` symmetric about the central plane, and ends in planes containing the node
+    axes.  The bottom face contains the offset edge at ``lower`` and the central plane's normal.
+    The top is two faces through the offset edge at ``upper`` (the *bearing line*, in the central
+    plane): ``top_normals (k, 2, 3)`` gives the upward normals of the planes they follow on the
+    + and - side (the bottoms of the panels there, projected perpendicular to the bearing line);
+    ``None``: a flat top containing the central plane's normal.
     ``joint="mitre"``: at a node the end of each half of the beam is the plane through the axis
     that bisects the angle (about the axis) to the next beam on that side sharing the same axis
     (``key0``/``key1`` identify the axes), so neighbouring beams meet in common planes; where
     there is no neighbour within 180 degrees, and with ``joint="square"``, the end plane
     contains the axis and the central plane's normal.
+    ``stops (2k, 4)``: rows ``(n, d)`` (ends at ``p0`` first, then at ``p1``; NaN = none) replace
+    both halves of that end by the one plane ``n . x = d`` (``n`` outward, towards the node): the
+    beam ends there against a member, another beam or a node cylinder.  Where
+    ``stop_in_mitre (2k,)`` is true the plane is moved further back along ``n`` until the end
+    also lies inside the end's mitre half-spaces.
     """
     if joint not in ("mitre", "square"):
         raise FabricationError(f"beam joint must be 'mitre' or 'square', got {joint!r}", parameter="beam_joint")
@@ -196,11 +207,22 @@ def beam_solids(p0, p1, a0, a1, key0, key1, lower: float, upper: float, width: f
     c /= np.linalg.norm(c, axis=1, keepdims=True)
     B0, B1 = p0 + lower * a0, p1 + lower * a1
     T0, T1 = p0 + upper * a0, p1 + upper * a1
-    planes = np.empty((k, 8, 4))
-    planes[:, 0] = _plane(np.cross(c, T1 - T0), T0)
+    planes = np.empty((k, 9, 4))
+    up = a0 + a1
+    if top_normals is None:
+        planes[:, 0] = _plane(np.cross(c, T1 - T0), T0)
+        planes[:, 8] = planes[:, 0]
+    else:
+        tn = np.asarray(top_normals, dtype=float)
+        el = (T1 - T0) / np.linalg.norm(T1 - T0, axis=1, keepdims=True)
+        for side, fi in ((0, 0), (1, 8)):
+            n = tn[:, side] - np.einsum("ij,ij->i", tn[:, side], el)[:, None] * el
+            n *= np.sign(np.einsum("ij,ij->i", n, up))[:, None]
+            planes[:, fi] = _plane(n, T0)
     planes[:, 1] = _plane(-np.cross(c, B1 - B0), B0)
     planes[:, 2] = np.concatenate([c, (np.einsum("ij,ij->i", c, p0) + 0.5 * width)[:, None]], axis=1)
     planes[:, 3] = np.concatenate([-c, (-np.einsum("ij,ij->i", c, p0) + 0.5 * width)[:, None]], axis=1)
+    central = np.concatenate([c, np.einsum("ij,ij->i", c, p0)[:, None]], axis=1)
     # ---- end planes
     P = np.r_[p0, p1]
     A = np.r_[a0, a1]
@@ -244,28 +266,40 @@ def beam_solids(p0, p1, a0, a1, key0, key1, lower: float, upper: float, width: f
         n *= -np.sign(np.einsum("ij,ij->i", n, D))[:, None]
         end_planes.append(_plane(n, P))
         half.append(beta)
+    if stops is not None:
+        stops = np.asarray(stops, dtype=float)
+        use = np.all(np.isfinite(stops), axis=1)
+        if use.any():
+            inm = np.zeros(n2, bool) if stop_in_mitre is None else np.asarray(stop_in_mitre, bool)
+            stp = _stop_planes(stops, use, inm, planes, central, end_planes, k)
+            for pl in end_planes:
+                pl[use] = stp[use]
+            for h in half:
+                h[use] = np.nan
     planes[:, 4], planes[:, 5] = end_planes[0][:k], end_planes[1][:k]
     planes[:, 6], planes[:, 7] = end_planes[0][k:], end_planes[1][k:]
     V = np.empty((k, 12, 3))
-    V[:, 0], V[:, 1], V[:, 6], V[:, 7] = B0, T0, B1, T1
     for base, ep, em in ((0, 4, 5), (6, 6, 7)):
+        V[:, base + 0] = intersect_planes(planes[:, 1], central, planes[:, ep])
+        V[:, base + 1] = intersect_planes(planes[:, 0], central, planes[:, ep])
         V[:, base + 2] = intersect_planes(planes[:, 1], planes[:, 2], planes[:, ep])
         V[:, base + 3] = intersect_planes(planes[:, 0], planes[:, 2], planes[:, ep])
         V[:, base + 4] = intersect_planes(planes[:, 1], planes[:, 3], planes[:, em])
-        V[:, base + 5] = intersect_planes(planes[:, 0], planes[:, 3], planes[:, em])
+        V[:, base + 5] = intersect_planes(planes[:, 8], planes[:, 3], planes[:, em])
     names = names if names is not None else [f"beam_{i}" for i in range(k)]
     bs = PlanarSolids("beam", list(names), V, BEAM_FACES, planes, BEAM_FACE_NAMES)
-    run = np.stack([np.einsum("ij,ij->i", V[:, 6 + i] - V[:, i], eh) for i in (2, 3, 4, 5)], axis=1)
+    run = np.stack([np.einsum("ij,ij->i", V[:, 6 + i] - V[:, i], eh) for i in range(6)], axis=1)
     bad = np.nonzero(~np.all(run > 0, axis=1))[0]
     if bad.size:
         raise FabricationError(
-            f"beam {bs.names[bad[0]]} (length {L[bad[0]]:.4g}) is too short for its width {width} at its mitred ends "
+            f"beam {bs.names[bad[0]]} (length {L[bad[0]]:.4g}) is too short for its width {width} at its ends "
             f"({bad.size} beams): use a smaller beam width, joint='square', or fewer panels", parameter="beam_width")
     vol = bs.volumes()
     bad = np.nonzero(~(vol > 0))[0]
     if bad.size:
         raise FabricationError(f"beam {bs.names[bad[0]]} has no positive volume", parameter="beam_width")
-    mitre = np.degrees(np.pi / 2 - np.stack(half, axis=1))  # cut angle from square, per end and side
+    # cut angle from square, per end and side (NaN where the end is a stop plane)
+    mitre = np.degrees(np.pi / 2 - np.stack(half, axis=1))
     bs.data = {"length": L, "overall_length": run.max(axis=1) + 0.0, "height": np.full(k, upper - lower),
                "width": np.full(k, float(width)), "volume": vol,
                "mitre0_plus": mitre[:k, 0], "mitre0_minus": mitre[:k, 1],
@@ -274,6 +308,37 @@ def beam_solids(p0, p1, a0, a1, key0, key1, lower: float, upper: float, width: f
     proj = np.einsum("kvi,ki->kv", V - p0[:, None], eh)
     bs.data["overall_length"] = proj.max(axis=1) - proj.min(axis=1)
     return bs
+
+
+def _stop_planes(stops, use, in_mitre, planes, central, end_planes, k):
+    """The stop planes of :func:`beam_solids`, moved back where they must also respect the
+    mitres: the six end corners move linearly with the plane's offset, so each mitre
+    half-space bounds the offset by a linear inequality."""
+    out = stops.copy()
+    idx = np.nonzero(use & in_mitre)[0]
+    if not idx.size:
+        return out
+    beam = idx % k
+    n = stops[idx, :3]
+    d0 = stops[idx, 3]
+    # corner (bottom/top plane, lateral plane) pairs and the mitre half-space each must respect
+    corners = ((1, None, (0, 1)), (0, None, (0, 1)), (1, 2, (0,)), (0, 2, (0,)), (1, 3, (1,)), (8, 3, (1,)))
+    bound = d0.copy()
+    for vert_plane, lat, halves in corners:
+        A_ = planes[beam, vert_plane]
+        B_ = central[beam] if lat is None else planes[beam, lat]
+        x0 = intersect_planes(A_, B_, np.concatenate([n, d0[:, None]], axis=1))
+        x1 = intersect_planes(A_, B_, np.concatenate([n, (d0 - 1.0)[:, None]], axis=1))
+        g = x0 - x1                                  # motion per unit increase of the offset
+        for h in halves:
+            mp = end_planes[h][idx]
+            a = np.einsum("ij,ij->i", mp[:, :3], x0) - mp[:, 3]   # > 0: outside the mitre at d0
+            b = np.einsum("ij,ij->i", mp[:, :3], g)
+            # need a + b (d - d0) <= 0; moving back (d < d0) helps when b > 0
+            lim = np.where(b > 0, d0 - a / np.where(b > 0, b, 1.0), np.inf)
+            bound = np.minimum(bound, np.where(a > 0, lim, d0))
+    out[idx, 3] = bound
+    return out
 
 
 # ---------------------------------------------------------------------- members
@@ -323,19 +388,68 @@ def _classify_segment(p, q, C, A, eps):
     return {"type": "cone", "location": loc, "axis": A.copy(), "radius": rp, "semi_angle": float(np.arctan(dr / dz))}
 
 
-def member_set(x0, x1, t0, n0, centre, axis, angle, lower: float, upper: float, width: float, names, eps: float):
-    """Members along circle arcs ``x0 -> x1`` (tangent ``t0`` and node axis ``n0`` at ``x0``;
-    circle ``centre``, unit ``axis`` (right-handed from ``x0`` to ``x1``), ``angle``)."""
+def member_profiles(x0, t0, n0, lower, upper, width) -> np.ndarray:
+    """``(k, 4, 3)``: the members' rectangles in the meridian planes at ``x0`` (before any
+    trim): corners at ``lower`` / ``upper (k,)`` along ``n0`` and ``+- width / 2`` along
+    ``t0 x n0``, counter-clockwise about ``t0``."""
     k = len(x0)
+    lower = np.broadcast_to(np.asarray(lower, dtype=float), (k,))[:, None]
+    upper = np.broadcast_to(np.asarray(upper, dtype=float), (k,))[:, None]
     b = np.cross(t0, n0)
     b /= np.linalg.norm(b, axis=1, keepdims=True)
     h = 0.5 * width
     prof = np.stack([x0 + lower * n0 - h * b, x0 + lower * n0 + h * b, x0 + upper * n0 + h * b,
                      x0 + upper * n0 - h * b], axis=1)
-    # counter-clockwise about t0 (the direction of motion)
     nrm = np.cross(prof[:, 1] - prof[:, 0], prof[:, 2] - prof[:, 1])
     flip = np.einsum("ij,ij->i", nrm, t0) < 0
     prof[flip] = prof[flip][:, ::-1]
+    return prof
+
+
+def rotate_about(x, C, A, ang):
+    """Points ``x (..., 3)`` turned by ``ang`` about the line ``(C, A)`` (right-hand rule)."""
+    r = x - C
+    c, s = np.cos(ang), np.sin(ang)
+    return C + c * r + s * np.cross(A, r) + (1 - c) * np.einsum("...i,...i->...", A, r)[..., None] * A
+
+
+def member_set(x0, x1, t0, n0, centre, axis, angle, lower, upper, width: float, names, eps: float, trim=None):
+    """Members along circle arcs ``x0 -> x1`` (tangent ``t0`` and node axis ``n0`` at ``x0``;
+    circle ``centre``, unit ``axis`` (right-handed from ``x0`` to ``x1``), ``angle``).
+    ``lower``, ``upper``: offsets along the node axes (scalars or ``(k,)``).  ``trim (k, 2)``:
+    what is cut off at the start and at the end (radians of the arc, or lengths for a straight
+    member) so that the member ends clear of the members, beams and nodes it meets: the end
+    faces stay meridian planes."""
+    k = len(x0)
+    prof = member_profiles(x0, t0, n0, lower, upper, width)
+    lower = np.broadcast_to(np.asarray(lower, dtype=float), (k,))
+    upper = np.broadcast_to(np.asarray(upper, dtype=float), (k,))
+    angle = np.array(angle, dtype=float)
+    x0 = np.array(x0, dtype=float)
+    x1 = np.array(x1, dtype=float)
+    base = np.stack([x0 + lower[:, None] * n0, x0 + upper[:, None] * n0], axis=1)
+    if trim is not None:
+        trim = np.asarray(trim, dtype=float)
+        for i in np.nonzero(np.any(trim != 0, axis=1))[0]:
+            if angle[i] == 0.0:
+                L = np.linalg.norm(x1[i] - x0[i])
+                d = (x1[i] - x0[i]) / L
+                prof[i] += trim[i, 0] * d
+                base[i] += trim[i, 0] * d
+                x0[i] = x0[i] + trim[i, 0] * d
+                x1[i] = x1[i] - trim[i, 1] * d
+                left = L - trim[i, 0] - trim[i, 1]
+            else:
+                C, A = centre[i], axis[i]
+                prof[i] = rotate_about(prof[i], C, A, trim[i, 0])
+                base[i] = rotate_about(base[i], C, A, trim[i, 0])
+                x1[i] = rotate_about(x1[i], C, A, -trim[i, 1])
+                x0[i] = rotate_about(x0[i], C, A, trim[i, 0])
+                angle[i] -= trim[i, 0] + trim[i, 1]
+                left = angle[i]
+            if not left > 0:
+                raise FabricationError(f"member {names[i]} is too short for the members/nodes it meets at its ends",
+                                       parameter="member_width")
     surfaces = []
     extr = np.zeros((k, 3))
     radius = np.full(k, np.inf)
@@ -376,22 +490,26 @@ def member_set(x0, x1, t0, n0, centre, axis, angle, lower: float, upper: float, 
     arc_len = np.linalg.norm(x1 - x0, axis=1)
     arc_len[curved] = radius[curved] * angle[curved]
     data = {"arc_length": arc_len, "radius": radius, "angle_deg": np.degrees(angle),
-            "height": np.full(k, upper - lower), "width": np.full(k, float(width))}
+            "height": upper - lower, "width": np.full(k, float(width)), "lower": lower.copy()}
     return MemberSet(list(names), prof, np.asarray(centre, dtype=float), np.asarray(axis, dtype=float),
-                     np.asarray(angle, dtype=float), extr, surfaces, data,
-                     np.stack([x0 + lower * n0, x0 + upper * n0], axis=1), float(eps))
+                     np.asarray(angle, dtype=float), extr, surfaces, data, base, float(eps))
 
 
 # ---------------------------------------------------------------------- nodes
 @dataclass
 class NodeSet:
-    """Cylinders: base centre ``base (k, 3)``, unit ``axis (k, 3)``, ``radius``, ``height``."""
+    """Cylinders: base centre ``base (k, 3)``, unit ``axis (k, 3)``, ``radius``, ``height``
+    (a float, or ``(k,)`` when node tops are lowered under their panels)."""
 
     names: list
     base: np.ndarray
     axis: np.ndarray
     radius: float
-    height: float
+    height: object
+
+    def heights(self) -> np.ndarray:
+        """``(k,)`` height of every cylinder."""
+        return np.broadcast_to(np.asarray(self.height, dtype=float), (len(self.names),)).copy()
 
     def __len__(self) -> int:
         return len(self.names)

@@ -281,7 +281,8 @@ def member_solids(members: MemberSet | None) -> list:
 
 def node_solid(nodes: NodeSet, i: int):
     ax = gp_Ax2(gp_Pnt(*nodes.base[i].tolist()), gp_Dir(*nodes.axis[i].tolist()))
-    return BRepPrimAPI_MakeCylinder(ax, nodes.radius, nodes.height).Shape()
+    h = nodes.height if np.ndim(nodes.height) == 0 else nodes.height[i]
+    return BRepPrimAPI_MakeCylinder(ax, nodes.radius, float(h)).Shape()
 
 
 def node_solids(nodes: NodeSet | None) -> list:
