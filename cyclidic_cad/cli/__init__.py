@@ -83,9 +83,14 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--format", default="step,png", metavar="LIST",
                    help=f"comma-separated output formats among {','.join(FORMATS)} (default: step,png; the report is "
                    "always written)")
-    b.add_argument("--panel-thickness", type=float, default=0.02, metavar="M", help="panel thickness in metres (default: 0.02)")
-    b.add_argument("--beam-height", type=float, default=0.10, metavar="M", help="beam and member height in metres (default: 0.1)")
-    b.add_argument("--beam-width", type=float, default=0.04, metavar="M", help="beam and member width in metres (default: 0.04)")
+    b.add_argument("--panel-thickness", type=float, default=None, metavar="M",
+                   help="panel thickness in metres (default: half the beam width)")
+    b.add_argument("--beam-height", type=float, default=None, metavar="M",
+                   help="beam and member height in metres (default: 2.5 x the beam width)")
+    b.add_argument("--beam-width", type=float, default=None, metavar="M",
+                   help="beam and member width in metres (default: 0.08 x the shortest panel edge)")
+    b.add_argument("--check-clashes", action="store_true",
+                   help="check every pair of fabrication solids for overlap (OCCT Booleans); counts in the report")
     _remesh_args(b)
     b.add_argument("--png-size", default="960x640", metavar="WxH", help="size of the picture (default: 960x640)")
     b.add_argument("--view", default=None, metavar="AZ,EL",
@@ -226,7 +231,8 @@ def cmd_build(args, out):
     opts = BuildOptions(out=args.out, png_size=(w, h), view=view, name=args.name, unit=args.unit, panels=parse_panels(args.panels),
                         beams=args.beams, members=args.members, nodes=args.nodes, fair=args.fair,
                         formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
-                        beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step)
+                        beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step,
+                        check_clashes=args.check_clashes)
     src = load(args.source, dict(args.sets), remesh=_remesh_options(args))
     rep = build(src, opts)
     if not args.quiet and "remeshed" in rep:

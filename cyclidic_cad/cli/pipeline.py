@@ -310,9 +310,10 @@ class BuildOptions:
     nodes: str = "none"
     fair: bool = False
     formats: tuple = DEFAULT_FORMATS
-    panel_thickness: float = 0.02          # in metres (scaled to the model's unit)
-    beam_height: float = 0.10
-    beam_width: float = 0.04
+    panel_thickness: float | None = None   # in metres (scaled to the model's unit); None: from the panel size
+    beam_height: float | None = None
+    beam_width: float | None = None
+    check_clashes: bool = False            # OCCT Boolean clash check of the fabrication solids
     png_size: tuple = (960, 640)
     view: dict | None = None               # {"azimuth": deg, "elevation": deg}; None: the design's
     check_step: bool = True
@@ -334,11 +335,12 @@ def parse_formats(text) -> tuple:
 def _fabrication_spec(opts: BuildOptions, panels, scale_to_model: float):
     from ..fabrication import FabricationSpec
     counts, target = panels
+    sc = lambda x: None if x is None else x * scale_to_model  # noqa: E731  (None: derived from the panels)
     return FabricationSpec(counts=counts if counts is not None else 1, target=target,
-                           panel_thickness=opts.panel_thickness * scale_to_model,
+                           panel_thickness=sc(opts.panel_thickness),
                            panels=True, beams=opts.beams,
-                           beam_height=opts.beam_height * scale_to_model,
-                           beam_width=opts.beam_width * scale_to_model,
+                           beam_height=sc(opts.beam_height),
+                           beam_width=sc(opts.beam_width),
                            members=opts.members, nodes=opts.nodes)
 
 
@@ -423,7 +425,12 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             "max_solid_planarity": fr.worst_solid_planarity,
             "min_solid_volume": fr.min_solid_volume,
             "fabrication": {k: v for k, v in fr.as_dict().items() if k != "extra"},
+            "fabrication_fit": {"derived_dimensions": fr.extra.get("derived", {}), **fr.extra.get("fit", {})},
         })
+        if opts.check_clashes:
+            from ..occ.clashes import check_clashes
+            with T("clashes"), status("checking clashes", progress_stream):
+                report["clashes"] = check_clashes(fab, min_volume=1e-9 * metres_to_model ** 3).as_dict()
         report["max_circularity_error"] = max(report["max_circularity_error"], fr.worst_panel_circularity)
     else:
         report.update({"panels": 0, "beams": 0, "members": 0, "nodes": 0, "max_panel_planarity": 0.0,
