@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import FreeCAD
 
-__all__ = ["make_primitive_mesh", "make_file_mesh", "make_mobius", "make_net", "add_crease", "fair_net",
+__all__ = ["make_primitive_mesh", "make_file_mesh", "make_face_mesh", "make_net_from_face", "make_mobius", "make_net", "add_crease", "fair_net",
            "make_panels", "make_beams", "make_members"]
 
 
@@ -55,6 +55,28 @@ def make_file_mesh(path: str, doc=None, name=None, scale: float = 1.0):
     obj.Scale = float(scale)
     _view(obj, "ViewProviderMesh")
     return obj
+
+
+def make_face_mesh(shape_obj, face: str = "Face1", target: float = 0.0, doc=None, name=None):
+    """A :class:`~freecad.cyclidic_wb.objects.remesh.FaceMesh`: face ``face`` of ``shape_obj``
+    remeshed along its curvature lines into a circular mesh (``target``: edge length in mm, 0 for
+    1/20 of the face's size)."""
+    from .objects.remesh import FaceMesh
+    doc = _doc(doc or shape_obj.Document)
+    obj = doc.addObject("Part::FeaturePython", name or "FaceMesh")
+    FaceMesh(obj)
+    obj.Face = (shape_obj, [face])
+    obj.Target = float(target)
+    _view(obj, "ViewProviderMesh")
+    return obj
+
+
+def make_net_from_face(shape_obj, face: str = "Face1", target: float = 0.0, doc=None):
+    """A cyclidic net on face ``face`` of ``shape_obj``: a :func:`make_face_mesh` and a net on it
+    that takes the frame fitted to the face.  Returns the net object."""
+    mesh = make_face_mesh(shape_obj, face, target, doc)
+    mesh.Document.recompute()
+    return make_net(mesh)
 
 
 def make_mobius(base, centre=None, power=None, doc=None, name=None):

@@ -150,12 +150,15 @@ class CommandMeshFromFile(_Command):
             make.make_file_mesh(path, doc)
 
 
+MESH_TYPES = {"Cyclidic::PrimitiveMesh", "Cyclidic::FileMesh", "Cyclidic::MobiusMesh", "Cyclidic::FaceMesh"}
+
+
 class CommandMobius(_Command):
     NAME, ICON, MENU = "Cyclidic_Mobius", "Mobius", "Mobius inversion"
     TIP = "Invert the selected mesh in a sphere (Centre and Power in the property view)"
 
     def run(self, doc):
-        for m in selected_objects({"Cyclidic::PrimitiveMesh", "Cyclidic::FileMesh", "Cyclidic::MobiusMesh"}):
+        for m in selected_objects(MESH_TYPES):
             make.make_mobius(m)
 
 
@@ -164,8 +167,24 @@ class CommandNet(_Command):
     TIP = "Exact Dupin-cyclide patches (rational B-spline faces) on the selected circular mesh"
 
     def run(self, doc):
-        for m in selected_objects({"Cyclidic::PrimitiveMesh", "Cyclidic::FileMesh", "Cyclidic::MobiusMesh"}):
+        for m in selected_objects(MESH_TYPES):
             make.make_net(m)
+
+
+class CommandNetFromFace(_Command):
+    NAME, ICON, MENU = "Cyclidic_NetFromFace", "Net", "Cyclidic net from face"
+    TIP = ("Select a face of any shape: it is remeshed along its curvature lines into a circular mesh "
+           "(Target = edge length in the property view) and a cyclidic net fitted to it")
+
+    def run(self, doc):
+        faces = [(sx.Object, name) for sx in FreeCADGui.Selection.getSelectionEx()
+                 for name in sx.SubElementNames if name.startswith("Face")]
+        if not faces:
+            FreeCAD.Console.PrintWarning("Cyclidic net from face: select a face of a shape in the 3D view first\n")
+            return
+        for obj, name in faces:
+            net = make.make_net_from_face(obj, name)
+            FreeCAD.Console.PrintMessage(f"{net.Label}: cyclidic net on {obj.Label}.{name}\n")
 
 
 class CommandCrease(_Command):
@@ -223,13 +242,13 @@ class CommandExportStep(_Command):
 
 
 COMMANDS = ([_primitive_command(k) for k in PRIMITIVES]
-            + [CommandMeshFromFile, CommandMobius, CommandNet, CommandCrease, CommandFair,
+            + [CommandMeshFromFile, CommandMobius, CommandNet, CommandNetFromFace, CommandCrease, CommandFair,
                _fab_command("Panels", make.make_panels, "Planar panels along the curvature lines of the selected net"),
                _fab_command("Beams", make.make_beams, "Torsion-free planar beams on the panel edges"),
                _fab_command("Members", make.make_members, "Curved members along the net's arcs"),
                CommandExportStep])
 MESH_COMMANDS = [c.NAME for c in COMMANDS[:len(PRIMITIVES) + 1]]
-NET_COMMANDS = ["Cyclidic_Mobius", "Cyclidic_Net", "Cyclidic_Crease", "Cyclidic_Fair"]
+NET_COMMANDS = ["Cyclidic_Mobius", "Cyclidic_Net", "Cyclidic_NetFromFace", "Cyclidic_Crease", "Cyclidic_Fair"]
 FAB_COMMANDS = ["Cyclidic_Panels", "Cyclidic_Beams", "Cyclidic_Members", "Cyclidic_ExportStep"]
 
 _registered = False
