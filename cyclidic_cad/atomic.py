@@ -15,6 +15,7 @@ True
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import tempfile
 
@@ -27,17 +28,25 @@ def atomic_path(path, suffix: str | None = None):
     on any exception remove it and leave ``path`` untouched."""
     path = os.fspath(path)
     directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
     ext = suffix if suffix is not None else os.path.splitext(path)[1]
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=ext + ".part" if not ext else ext,
-                               dir=directory)
+    if os.path.isdir(path):
+        raise IsADirectoryError(errno.EISDIR, "is a directory, cannot be replaced by a file", path)
+    try:
+        os.makedirs(directory, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path)[:200] + ".",
+                                   suffix=ext + ".part" if not ext else ext, dir=directory)
+    except OSError as exc:  # name the target, not the temporary file
+        raise type(exc)(exc.errno, f"cannot write here ({exc.strerror})", path) from None
     os.close(fd)
     umask = os.umask(0)
     os.umask(umask)
     try:
         yield tmp
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give the usual permissions
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise type(exc)(exc.errno, f"cannot be replaced ({exc.strerror})", path) from None
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.remove(tmp)

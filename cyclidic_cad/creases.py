@@ -3,7 +3,7 @@
 A :class:`Crease` is a polyline of mesh edges with one crease angle ``phi`` (radians): across
 those edges the neighbouring patch's normal is the own normal rotated by ``phi`` about the shared
 arc's tangent (positive = ridge, see :mod:`cyclidic_cad.frames`).  The paper's rules are
-enforced by :func:`edge_angles`: the angle is constant along a polyline, a vertex has creases in
+enforced by :func:`edge_angles`: the angle lies in (-pi, pi) and is not 0, it is constant along a polyline, a vertex has creases in
 one direction only, a crease runs through a vertex straight (to the opposite edge) and does not
 stop inside the surface.
 """
@@ -46,6 +46,10 @@ def edge_angles(mesh: QuadMesh, creases, tol: Tolerance = DEFAULT_TOLERANCE):
     for ci, c in enumerate(creases):
         if not np.isfinite(c.angle):
             raise CreaseError(f"crease {ci} has a non-finite angle {c.angle}", parameter=f"creases[{ci}].angle")
+        if not -np.pi < c.angle < np.pi or c.angle == 0.0:
+            raise CreaseError(f"crease {ci} has the angle {np.degrees(c.angle):.6g} deg; a crease angle must lie in "
+                              "(-180, 180) deg and not be 0 (at +-180 deg the two patches fold onto each other)",
+                              parameter=f"creases[{ci}].angle")
         if not c.edges:
             raise CreaseError(f"crease {ci} has no edges", parameter=f"creases[{ci}].edges")
         for a, b in c.edges:

@@ -209,7 +209,7 @@ def cmd_build(args, out):
     from .pipeline import BuildOptions, build, load, parse_formats, parse_panels
     for name in ("panel_thickness", "beam_height", "beam_width"):
         v = getattr(args, name)
-        if not (math.isfinite(v) and v > 0):
+        if v is not None and not (math.isfinite(v) and v > 0):  # None: derived from the model
             raise CyclidicInputError(f"--{name.replace('_', '-')} must be positive, got {v}", parameter=name)
     try:
         w, h = (int(x) for x in args.png_size.lower().split("x"))
@@ -262,8 +262,7 @@ def cmd_build(args, out):
 def cmd_check(args, out):
     import numpy as np
 
-    from ..net import CyclidicNet
-    from .pipeline import load, measure_net
+    from .pipeline import load, make_net, measure_net
     src = load(args.source, dict(args.sets), circularize=False)
     spec = src.spec
     mesh = spec.mesh
@@ -305,10 +304,9 @@ def cmd_check(args, out):
                 where["face"] = int(d.non_circular[0])
             raise CyclidicInputError(f"{len(d.problems)} problems (listed above); 'cyclidic-cad build' remeshes a mesh "
                                      "off the curvature lines or circularizes a nearly principal one", **where)
-    if spec.frame is not None:
-        net = CyclidicNet(mesh, spec.frame, spec.creases, tol)
-    else:
-        net = CyclidicNet.natural(mesh, spec.creases, tol)
+    # the net 'build' makes (the given frame, else the fair frame) with the same checks: frame,
+    # creases, and patches (singular, infinite or without positive weights)
+    net, _ = make_net(spec, False, tol)
     _ = net.patches
     m = measure_net(net)
     out.write(f"net: {m['patches']} patches, {m['crease_edges']} crease edges, G1 error {m['max_g1_error_rad']:.3e} "

@@ -117,12 +117,16 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
         raise CyclidicInputError(f"--remesh must be auto, always or never, got {ropt.mode!r}", parameter="remesh")
     t0 = time.perf_counter()
     ext = os.path.splitext(source)[1].lower()
-    if ext in (".json",) + MESH_EXTENSIONS + CAD_EXTENSIONS or os.sep in source or os.path.exists(source):
+    if "\0" in source:
+        raise SourceError(f"{source!r}: a path cannot contain a NUL character", parameter="source")
+    if ext in (".json",) + MESH_EXTENSIONS + CAD_EXTENSIONS or os.sep in source or os.path.lexists(source):
         if overrides:
             raise CyclidicInputError(f"--set applies to templates only ({source} is a file)",
                                      parameter=sorted(overrides)[0])
         if not os.path.exists(source):
             raise SourceError(f"{source}: no such file", parameter="source")
+        from ..mesh_io import _check_file
+        _check_file(source, "file")  # a directory, FIFO or device is named as such (and never opened)
         base = os.path.splitext(os.path.basename(source))[0]
         if ext in CAD_EXTENSIONS:
             if ropt.mode == "never":
@@ -412,6 +416,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     metres_to_model = 1.0 / UNIT_METRES[out_unit]
     fab = None
     if panels != "none":
+        check_model_size(net, panels, opts.beams)
         from ..fabrication import fabricate
         with T("fabrication"):
             fab = fabricate(net, _fabrication_spec(opts, panels, metres_to_model), tol=opts.tol)
@@ -522,6 +527,57 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         raise
     report["out_dir"] = out_dir
     return report
+
+
+#: measured on this code (tests/cli/test_robustness.py keeps the estimate conservative): resident
+#: memory per fabrication solid through OCCT and STEP, and the process's own
+BYTES_PER_SOLID = 150e3
+BASE_BYTES = 0.4e9
+#: the most panels a build accepts, whatever the memory
+MAX_PANELS = 2_000_000
+
+
+def _physical_memory() -> float:
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 16e9
+
+
+def estimate_panels(net, panels) -> int:
+    """Panels a build with ``panels`` (a :func:`parse_panels` result) makes on ``net``, before any
+    work: counts times patches, or for ``size=L`` the patches' chord lengths over ``L`` (a lower
+    bound: arcs are longer than chords)."""
+    counts, target = panels
+    m = net.mesh.n_faces
+    if target is None:
+        cu, cv = (counts, counts) if not isinstance(counts, tuple) else counts
+        return int(m) * int(cu) * int(cv)
+    L = net.mesh.edge_lengths()
+    fe = net.mesh.face_edges
+    lu = np.maximum(L[fe[:, 0]], L[fe[:, 2]])
+    lv = np.maximum(L[fe[:, 1]], L[fe[:, 3]])
+    with np.errstate(over="ignore", invalid="ignore"):
+        n = np.ceil(lu / target) * np.ceil(lv / target)
+    total = float(np.sum(n))
+    return int(min(total, 1e18)) if math.isfinite(total) else 10 ** 18
+
+
+def check_model_size(net, panels, beams: str = "all") -> int:
+    """Refuse (:class:`CyclidicInputError`, exit 2) a build whose panels would exceed
+    :data:`MAX_PANELS` or whose estimated memory exceeds this machine's; returns the estimate."""
+    n = estimate_panels(net, panels)
+    per_panel = 1 + {"all": 2, "none": 0}.get(beams, 1)
+    need = BASE_BYTES + n * per_panel * BYTES_PER_SOLID
+    have = _physical_memory()
+    if n > MAX_PANELS or need > have:
+        what = "--panels" if panels[1] is None else f"--panels size={panels[1]:g}"
+        raise CyclidicInputError(
+            f"{what}: {n:,} panels on {net.mesh.n_faces} patches need about {need / 1e9:,.1f} GB "
+            f"({per_panel} solids per panel, ~{BYTES_PER_SOLID / 1e3:.0f} kB each), more than "
+            + (f"the {MAX_PANELS:,} panels a build accepts" if n > MAX_PANELS else
+               f"this machine's {have / 1e9:.1f} GB") + "; use fewer panels", parameter="panels")
+    return n
 
 
 def _outputs(formats, src) -> list:

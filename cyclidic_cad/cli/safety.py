@@ -19,7 +19,7 @@
 >>> check_name("a/b")
 Traceback (most recent call last):
 ...
-cyclidic_cad.errors.CyclidicInputError: --name 'a/b': a name cannot contain '/' [parameter 'name']
+cyclidic_cad.errors.CyclidicInputError: --name 'a/b': a name cannot contain '/'
 """
 from __future__ import annotations
 
@@ -129,7 +129,8 @@ def check_name(name: str, parameter: str = "name", option: str = "--name") -> st
     bytes in UTF-8, no surrogates, and no apostrophe directly followed by ``,`` or ``)``
     (OCCT's STEP reader, 7.6 to 7.9, ends the string there and reports "Incorrect Syntax")."""
     def bad(why):
-        return CyclidicInputError(f"{option} {name!r}: {why}", parameter=parameter)
+        shown = repr(name) if len(str(name)) <= 60 else repr(name[:40]) + f"... ({len(name)} characters)"
+        return CyclidicInputError(f"{option} {shown}: {why}", parameter=parameter)
     if not isinstance(name, str) or not name.strip():
         raise bad("a name must not be empty")
     for ch, what in _FORBIDDEN.items():

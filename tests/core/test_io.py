@@ -59,7 +59,7 @@ def test_json_errors_name_the_place(tmp_path):
 def test_obj_errors_name_the_line(tmp_path):
     p = tmp_path / "a.obj"
     p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n")
-    with pytest.raises(CyclidicInputError, match=r"a.obj:4: face 0 has 3 vertices"):
+    with pytest.raises(CyclidicInputError, match=r"a.obj:4: face 1 has 3 vertices"):
         read_obj(p)
 
 
