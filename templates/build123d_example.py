@@ -28,6 +28,16 @@ faces_v = 4  # faces along the meridians
 crease_deg = 20.0  # crease angle along the middle meridian (positive = ridge)
 panels = 2  # panels per patch
 
+
+def _parameter_descriptions():  # read by cadquery.cqgi-style tools; never called
+    describe_parameter(R, 'torus major radius')  # noqa: F821
+    describe_parameter(r, 'torus minor radius')  # noqa: F821
+    describe_parameter(faces_u, 'faces along the parallels')  # noqa: F821
+    describe_parameter(faces_v, 'faces along the meridians')  # noqa: F821
+    describe_parameter(crease_deg, 'crease angle along the middle meridian (positive = ridge)')  # noqa: F821
+    describe_parameter(panels, 'panels per patch')  # noqa: F821
+
+
 mesh = primitives.torus(R=R, r=r, nu=faces_u, nv=faces_v, u_range=(0.0, 1.6), v_range=(-0.2, 1.4))
 nv = faces_v + 1
 mid = faces_u // 2  # the meridian u = mid, from boundary to boundary
@@ -50,7 +60,7 @@ if "show_object" in globals():
     show_object(model, name="build123d_example")  # noqa: F821 - provided by the viewer
 elif __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "build123d_example.step"
-    bd.export_step(model, out)
+    bd.export_step(model, out, unit=bd.Unit.M)  # the model is in metres: say so in the file
     measured = [math.degrees(a) for _, _, a in crease_edges]
     print(f"{out}: {len(surface.faces())} faces, {len(crease_edges)} crease edges at "
           f"{min(measured):.6g}..{max(measured):.6g} deg, {len(panel_parts)} panels, "

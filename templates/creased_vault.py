@@ -5,7 +5,8 @@ pointed profile meets itself at the crown at crease_deg; the net carries that cr
 along the whole crown (constant angle along the polyline, a ridge).
 
 CadQuery / CQ-editor script (cqgi style: the assignments below are the parameters, the result
-is passed to show_object).  The same design from the command line, with any parameter changed:
+is passed to show_object; the model is in metres and shown in CadQuery's millimetres, so
+an export from CQ-editor has its real size).  The same design from the command line, with any parameter changed:
 
     cyclidic-cad build creased_vault --set span=16.0
 """
@@ -21,6 +22,18 @@ faces_per_half = 3  # faces on each side of the crown
 faces_along = 8  # faces along the vault
 panels = 0  # panels per patch shown as solids (0: the surface and its creases only)
 
+
+def _parameter_descriptions():  # read by cadquery.cqgi (CQ-editor's parameter panel); never called
+    describe_parameter(span, 'span of the pointed profile (m)')  # noqa: F821
+    describe_parameter(crease_deg, 'crease angle at the crown (deg, ridge)')  # noqa: F821
+    describe_parameter(sweep_deg, 'plan angle swept by the vault (deg)')  # noqa: F821
+    describe_parameter(inner_radius, 'rolling radius at the first end (m)')  # noqa: F821
+    describe_parameter(outer_radius, 'rolling radius at the last end (m)')  # noqa: F821
+    describe_parameter(faces_per_half, 'faces on each side of the crown')  # noqa: F821
+    describe_parameter(faces_along, 'faces along the vault')  # noqa: F821
+    describe_parameter(panels, 'panels per patch shown as solids (0: the surface and its creases only)')  # noqa: F821
+
+
 design = designs.build("creased_vault", span=span,
                        crease_deg=crease_deg,
                        sweep_deg=sweep_deg,
@@ -32,5 +45,5 @@ net = CyclidicNet(design.spec.mesh, design.spec.frame, design.spec.creases)
 
 if "show_object" not in globals():  # run as a plain script: print instead of showing
     show_object = cqc.print_object
-for obj, name, options in cqc.preview(net, panels=panels):
+for obj, name, options in cqc.preview(net, panels=panels, unit="m"):  # metres -> CadQuery's mm
     show_object(obj, name=name, options=options)

@@ -6,7 +6,8 @@ meridian is a chain of circular arcs, one per shell; the shells meet at valley c
 angle the design computes exactly, so every patch lies on its shell's torus.
 
 CadQuery / CQ-editor script (cqgi style: the assignments below are the parameters, the result
-is passed to show_object).  The same design from the command line, with any parameter changed:
+is passed to show_object; the model is in metres and shown in CadQuery's millimetres, so
+an export from CQ-editor has its real size).  The same design from the command line, with any parameter changed:
 
     cyclidic-cad build marignane_hangar --set span=101.5
 """
@@ -22,6 +23,18 @@ faces_across = 3  # mesh faces across one shell
 faces_along = 8  # mesh faces along the span (even)
 panels = 0  # panels per patch shown as solids (0: the surface and its creases only)
 
+
+def _parameter_descriptions():  # read by cadquery.cqgi (CQ-editor's parameter panel); never called
+    describe_parameter(span, 'span of the valley arcs between springings (m)')  # noqa: F821
+    describe_parameter(rise, 'rise of the valley arcs (m)')  # noqa: F821
+    describe_parameter(shells, 'number of juxtaposed shells')  # noqa: F821
+    describe_parameter(shell_width, 'width of one shell (m)')  # noqa: F821
+    describe_parameter(wave_depth, "sagitta of a shell's cross-section above its valleys (m)")  # noqa: F821
+    describe_parameter(faces_across, 'mesh faces across one shell')  # noqa: F821
+    describe_parameter(faces_along, 'mesh faces along the span (even)')  # noqa: F821
+    describe_parameter(panels, 'panels per patch shown as solids (0: the surface and its creases only)')  # noqa: F821
+
+
 design = designs.build("marignane_hangar", span=span,
                        rise=rise,
                        shells=shells,
@@ -33,5 +46,5 @@ net = CyclidicNet(design.spec.mesh, design.spec.frame, design.spec.creases)
 
 if "show_object" not in globals():  # run as a plain script: print instead of showing
     show_object = cqc.print_object
-for obj, name, options in cqc.preview(net, panels=panels):
+for obj, name, options in cqc.preview(net, panels=panels, unit="m"):  # metres -> CadQuery's mm
     show_object(obj, name=name, options=options)

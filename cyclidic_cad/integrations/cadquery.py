@@ -11,20 +11,78 @@
 Crease edges carry ``C0`` continuity in the shell (all other interior edges ``G1``), so
 :class:`CreaseSelector` finds them on any shape built by :func:`cyclidic_cad.occ.build_shell`:
 ``wp.edges(CreaseSelector()).fillet(r)`` fillets a crease of a closed net.
+
+CadQuery works in millimetres (its STEP/STL exporters write mm).  A net in metres (every
+template, every JSON net by default) is scaled on the way in with ``unit="m"``, so that it
+arrives at its real size; ``thickness=`` makes the exact solid slab of an open net
+(:func:`cyclidic_cad.occ.thicken.thicken`), and the workplane's location and ``combine=`` are
+honoured as by ``Workplane.box``:
+
+>>> slab = cq.Workplane().cyclidicNet(CyclidicNet.natural(primitives.torus(R=3, r=1, nu=4, nv=3,
+...     u_range=(0, 1), v_range=(0, 1))), thickness=0.05, unit="m")
+>>> type(slab.val()).__name__, round(slab.val().BoundingBox().xmax)      # mm
+('Solid', 4050)
 """
 from __future__ import annotations
 
 import cadquery as cq
 from OCP.BRep import BRep_Tool
 from OCP.GeomAbs import GeomAbs_C0
+from OCP.gp import gp_TrsfForm
+import numpy as np
 
 from ..mesh import QuadMesh
 from ..net import CyclidicNet
 from ..occ.export import Model, as_model
 from ..occ.shells import NetShape, build_shell, to_netshape  # noqa: F401 (public here too)
 
-__all__ = ["to_netshape", "shape", "shell", "solid", "crease_edges", "assembly", "CreaseSelector", "register",
-           "cyclidic_net", "preview", "print_object"]
+__all__ = ["to_netshape", "shape", "shell", "solid", "thick", "crease_edges", "assembly", "CreaseSelector", "register",
+           "cyclidic_net", "preview", "print_object", "unit_scale", "UNIT_SCALE"]
+
+#: CadQuery's length unit is the millimetre: factor from a model unit to CadQuery's
+UNIT_SCALE = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4, "ft": 304.8}
+
+
+def unit_scale(unit=None, scale=None) -> float:
+    """The factor that brings a net in ``unit`` (``"m"``, ``"mm"``, ...) into CadQuery's
+    millimetres, or ``scale`` itself; 1 when neither is given (the net's numbers are used as
+    they are)."""
+    from ..errors import CyclidicInputError
+    if unit is not None and scale is not None:
+        raise CyclidicInputError("give unit= or scale=, not both", parameter="unit")
+    if scale is not None:
+        scale = float(scale)
+        if not (np.isfinite(scale) and scale > 0):
+            raise CyclidicInputError(f"scale must be a positive number, got {scale!r}", parameter="scale")
+        return scale
+    if unit is None:
+        return 1.0
+    if unit not in UNIT_SCALE:
+        raise CyclidicInputError(f"unknown unit {unit!r}; one of {', '.join(UNIT_SCALE)}", parameter="unit")
+    return UNIT_SCALE[unit]
+
+
+def _scaled(shape: cq.Shape, factor: float) -> cq.Shape:
+    """``shape`` scaled about the origin (exact: a similarity of the B-spline poles)."""
+    if factor == 1.0:
+        return shape
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.gp import gp_Pnt, gp_Trsf
+    tr = gp_Trsf()
+    tr.SetScale(gp_Pnt(0, 0, 0), factor)
+    return cq.Shape.cast(BRepBuilderAPI_Transform(shape.wrapped, tr, True).Shape())
+
+
+def thick(net, thickness: float, side: str = "positive", **kwargs) -> cq.Solid:
+    """The exact solid slab of ``net`` (open or closed, creased or not) of ``thickness`` as a
+    ``cq.Solid`` (:func:`cyclidic_cad.occ.thicken.thicken`; ``side`` positive, negative or
+    centre along the patch normals)."""
+    from ..occ.thicken import thicken
+    if isinstance(net, QuadMesh):
+        net = CyclidicNet.natural(net, kwargs.pop("creases", ()))
+    if isinstance(net, NetShape):
+        net = net.net
+    return cq.Shape.cast(thicken(net, thickness, side, **kwargs).shape)
 
 
 def shape(obj, **kwargs):
@@ -97,16 +155,37 @@ class CreaseSelector(cq.Selector):
         return [o for o in objectList if isinstance(o, cq.Edge) and any(o.wrapped.IsSame(w) for w in wanted)]
 
 
-def cyclidic_net(self: cq.Workplane, net, **kwargs) -> cq.Workplane:
-    """Workplane plugin: push the net's solid (closed nets) or shell onto the stack.
+def cyclidic_net(self: cq.Workplane, net, thickness: float | None = None, side: str = "positive",
+                 unit: str | None = None, scale: float | None = None, combine=True, clean: bool = True,
+                 **kwargs) -> cq.Workplane:
+    """Workplane plugin: the net's solid (closed nets, or any net with ``thickness``) or shell,
+    placed at every point on the stack in the workplane's local coordinates (like
+    ``Workplane.box``) and, for solids, combined with the solids already there.
 
     ``net``: a :class:`CyclidicNet`, a :class:`NetShape` or a circular ``QuadMesh`` (its natural
-    net; ``creases=[...]`` may be given); other ``kwargs`` go to
-    :func:`cyclidic_cad.occ.build_shell`.  With ``Workplane.invoke``:
-    ``wp.invoke(lambda w: cyclidic_net(w, net))``.  The geometry is placed in global coordinates (the
-    workplane's plane is not applied: the net's vertices are already in model space).
+    net; ``creases=[...]`` may be given).  ``thickness``/``side``: the exact slab
+    (:func:`thick`).  ``unit``/``scale``: the net's unit (``"m"`` scales by 1000 into CadQuery's
+    millimetres) or an explicit factor; default 1.  ``combine``: ``True``/``"a"`` union,
+    ``"cut"``/``"s"`` subtract, ``False`` keep separate — a shell (an open net without
+    ``thickness``) bounds no volume and is never combined (``combine="cut"`` with a shell raises).
+    Other ``kwargs`` go to :func:`cyclidic_cad.occ.build_shell`.
     """
-    return self.newObject([shape(net, **kwargs)])
+    from ..errors import CyclidicInputError
+    if thickness is not None:
+        obj = thick(net, thickness, side, **kwargs)
+    else:
+        obj = shape(net, **kwargs)
+    obj = _scaled(obj, unit_scale(unit, scale))
+    is_solid = isinstance(obj, cq.Solid)
+    if not is_solid:
+        if combine in ("cut", "s"):
+            raise CyclidicInputError("an open net is a shell and cuts nothing: give thickness= for a solid slab",
+                                     parameter="combine")
+        combine = False
+    def place(loc):   # the identity keeps the net's own shapes (NetShape maps, selectors by identity)
+        return obj if loc.wrapped.Transformation().Form() == gp_TrsfForm.gp_Identity else obj.moved(loc)
+
+    return self.eachpoint(place, True, combine, clean)
 
 
 def register(name: str = "cyclidicNet") -> None:
@@ -117,22 +196,27 @@ def register(name: str = "cyclidicNet") -> None:
 register()
 
 
-def preview(net, panels: int = 0) -> list:
+def preview(net, panels: int = 0, unit: str | None = None, thickness: float = 0.0) -> list:
     """What a CQ-editor script shows of a net: ``[(object, name, options), ...]`` with the
-    surface (a ``cq.Shell``, or ``cq.Solid`` for a closed net), the crease edges as one compound
-    and, with ``panels > 0``, that many curvature-line panels per patch each way as solids.
-    Each entry goes to ``show_object(obj, name=name, options=options)``."""
+    surface (a ``cq.Shell``, or ``cq.Solid`` for a closed net), the crease edges as one compound,
+    with ``panels > 0`` that many curvature-line panels per patch each way as solids, and with
+    ``thickness > 0`` the exact slab.  ``unit``: the net's unit (``"m"``: everything is scaled
+    to CadQuery's millimetres, so an export from CQ-editor has the real size).  Each entry goes
+    to ``show_object(obj, name=name, options=options)``."""
+    k = unit_scale(unit)
     netshape = build_shell(net)
-    out = [(shell(netshape), "surface", {"color": (200, 200, 196)})]
+    out = [(_scaled(shell(netshape), k), "surface", {"color": (200, 200, 196)})]
     creases = [edge for edge, _, _ in crease_edges(netshape)]
     if creases:
-        out.append((cq.Compound.makeCompound(creases), "creases", {"color": (214, 40, 28)}))
+        out.append((_scaled(cq.Compound.makeCompound(creases), k), "creases", {"color": (214, 40, 28)}))
     if panels:
         from ..fabrication import FabricationSpec, fabricate
         from ..occ.solids import planar_solids
         fab = fabricate(net, FabricationSpec(counts=panels, beams="none"))
-        out.append((cq.Compound.makeCompound([cq.Solid(s) for s in planar_solids(fab.panels)]), "panels",
+        out.append((_scaled(cq.Compound.makeCompound([cq.Solid(s) for s in planar_solids(fab.panels)]), k), "panels",
                     {"color": (140, 190, 230), "alpha": 0.2}))
+    if thickness:
+        out.append((_scaled(thick(net, thickness), k), "slab", {"color": (180, 180, 170)}))
     return out
 
 
