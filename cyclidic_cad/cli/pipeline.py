@@ -458,7 +458,11 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                     export_step(path("step"), model, unit=out_unit, name=name)
                 written.append("step")
                 if opts.check_step:  # re-read in a second process while the other files are written
-                    checker = _StepCheck(path("step"), _count_faces(model.compound()), len(net.patches))
+                    from ..occ.step import step_product_names
+                    with open(os.path.join(tmp, "names.json"), "w", encoding="utf-8") as fh:
+                        json.dump(sorted(step_product_names(model)), fh)
+                    checker = _StepCheck(path("step"), _count_faces(model.compound()), len(net.patches),
+                                         os.path.join(tmp, "names.json"))
                 report["step_bytes"] = os.path.getsize(path("step"))
             if "brep" in fmts:
                 from ..occ import export_brep
@@ -501,6 +505,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         if checker is not None:
             with T("step_check"), status("re-reading STEP", progress_stream):
                 report["step_valid"], report["step_faces"] = checker.result()
+                d = checker.details
+                report["step_check"] = {k: d.get(k, []) for k in ("syntax", "names_missing", "names_unexpected")}
             checker = None
         report["files"] = [f"{name}.{e}" for e in written] + [f"{name}.report.json"]
         report["timings_s"] = {**src.timings, **T.t, "total": time.perf_counter() - t_all
@@ -660,11 +666,12 @@ def _occ_model(net, fab, name, T, report, stream):
 class _StepCheck:
     """:mod:`cyclidic_cad.cli.stepcheck` on a file, in a child process."""
 
-    def __init__(self, path, expected_faces: int, surface_faces: int):
+    def __init__(self, path, expected_faces: int, surface_faces: int, names_file: str | None = None):
         import subprocess
         import sys
         self.expected = int(expected_faces)
-        self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", path, str(int(surface_faces))],
+        self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", path, str(int(surface_faces))]
+                                     + ([names_file] if names_file else []),
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                      preexec_fn=child_dies_with_parent,
                                      cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -674,6 +681,7 @@ class _StepCheck:
         if self.proc.returncode != 0:
             raise RuntimeError(f"re-reading the STEP file failed: {err.strip().splitlines()[-1] if err.strip() else ''}")
         res = json.loads(out.strip().splitlines()[-1])
+        self.details = res
         return bool(res["read"] and res["valid"] and res["faces"] == self.expected), int(res["faces"])
 
     def kill(self):

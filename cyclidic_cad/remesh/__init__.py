@@ -16,6 +16,10 @@ from .deviation import Deviation, deviation
 from .frame import fit_frame
 from .api import RemeshResult, as_surface, remesh
 from .polymesh import PolygonMesh
+from .readers import read_mesh
+from .fit import FitError, FittedSurface, fit_surface
+from .distance import point_mesh_distance
 
 __all__ = ["Surface", "FunctionSurface", "BSplineSurface", "SurfaceError", "PrincipalMesh", "RemeshError",
-           "principal_mesh", "Deviation", "deviation", "fit_frame", "RemeshResult", "as_surface", "remesh", "PolygonMesh"]
+           "principal_mesh", "Deviation", "deviation", "fit_frame", "RemeshResult", "as_surface", "remesh", "PolygonMesh",
+           "read_mesh", "fit_surface", "FittedSurface", "FitError", "point_mesh_distance"]

@@ -82,7 +82,11 @@ class RemeshResult:
             "singular_patches": int(np.count_nonzero(self.net.patches.singular)),
             "umbilic_stops": int(len(pm.umbilics)),
             "deviation": self.deviation.as_dict(),
-            "fit": None if self.fitted is None else self.fitted.report(),
+            "fit": None if self.fitted is None else {
+                "parametrization": self.fitted.parametrization, "smoothing": self.fitted.smoothing,
+                "max_error": self.fitted.fit_error.max, "rms_error": self.fitted.fit_error.rms,
+                "max_error_relative": self.fitted.fit_error.max_relative,
+                "input_faces": int(self.fitted.mesh.n_faces), "input_vertices": int(self.fitted.mesh.n_vertices)},
             "timings_s": dict(self.timings),
         }
 
@@ -165,16 +169,20 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
         raise RemeshError(f"the circularized principal mesh of {surface.name!r} ({mesh.n_faces} quads, worst face "
                           f"residual {opt.max_residual:.2g}) does not carry one frame consistently: {exc}; a coarser "
                           f"target, or a looser Tolerance(frame=...) for very large meshes", edge=exc.edge) from exc
-    sing = np.nonzero(net.patches.singular)[0]
+    from ..patches import PatchSet, cyclide_control_nets
+    sing = np.nonzero(PatchSet(*cyclide_control_nets(mesh.quads, net.t1, net.t2), tol).singular)[0]
     T["net"] = time.perf_counter() - t0
     if len(sing):
-        raise RemeshError(f"{len(sing)} patches of the remeshed net are singular (first: face {int(sing[0])}); the "
-                          "curvature lines there meet an umbilic or the density is too low: choose a smaller target",
+        raise RemeshError(f"{len(sing)} patches of the remeshed net are singular (faces "
+                          f"{', '.join(str(int(f)) for f in sing[:8])}{' ...' if len(sing) > 8 else ''}): the quads "
+                          f"there are far from right-angled (worst corner {pm.max_corner_error_deg:.1f} deg off 90 "
+                          "before circularizing), where the curvature lines bend fast near an umbilic or the surface "
+                          "is not smooth enough at this density: choose a smaller target or smooth the input",
                           face=int(sing[0]))
     t0 = time.perf_counter()
     ref = None
     if fitted is not None:
-        ref = (fitted.mesh.vertices, fitted.mesh.triangles())
+        ref = (fitted.mesh.vertices, fitted.mesh.triangles(), fitted.uv)
     dev = deviation(net, surface, pm.uv, ref, samples=samples)
     T["deviation"] = time.perf_counter() - t0
     T["total"] = sum(T.values())

@@ -138,8 +138,9 @@ def deviation(net, surface, uv, reference=None, samples: int = 4) -> Deviation:
 
     ``uv: (n, 2)`` is the parameter of every mesh vertex on ``surface`` (the principal mesh's
     vertices before circularization).  ``reference``: an optional ``(vertices (p, 3), triangles
-    (t, 3))`` mesh that *is* the input (a fitted surface's original mesh): distances are then
-    measured to it instead of to ``surface``."""
+    (t, 3), parameters (p, 2))`` mesh that *is* the input (a fitted surface's original mesh, its
+    vertices' parameters on the fitted surface): distances are then measured to it instead of to
+    ``surface``, and from those of its vertices that lie in the net's parameter cells."""
     ps = net.patches
     faces = net.mesh.faces
     m = len(faces)
@@ -163,30 +164,32 @@ def deviation(net, surface, uv, reference=None, samples: int = 4) -> Deviation:
         x = surface.points(bil.reshape(-1, 2)[:, 0], bil.reshape(-1, 2)[:, 1])
         d2, f2 = project_to_patches(ps, x)
     else:
-        x = _covered_points(reference[0], surface, uv, faces)
+        x = _covered_points(reference[0], reference[2], uv, faces)
         d2, f2 = project_to_patches(ps, x) if len(x) else (np.zeros(0), np.zeros(0, dtype=np.int64))
     face_max = d1.reshape(m, -1).max(axis=1)
     np.maximum.at(face_max, f2, d2)
     return Deviation(d1, d2, face_max, float(surface.scale))
 
 
-def _covered_points(points, surface, uv, faces):
-    """The reference vertices whose parameter lies in one of the faces' parameter quads."""
+def _covered_points(points, puv, uv, faces):
+    """The reference vertices ``points: (p, 3)`` whose parameters ``puv: (p, 2)`` lie in one of
+    the faces' parameter quads ``uv[faces]``."""
     from scipy.spatial import cKDTree
 
-    from .surface import points_in_polygon
-    # parameters of the reference vertices: the fitted surface knows them
-    puv = getattr(surface, "reference_uv", None)
-    if puv is None:
-        return np.zeros((0, 3))
+    ok = np.isfinite(puv).all(axis=1)
+    idx = np.nonzero(ok)[0]
     cu = uv[faces].mean(axis=1)
-    tree = cKDTree(cu)
-    _, near = tree.query(puv, k=min(8, len(faces)))
-    near = near.reshape(len(puv), -1)
-    ok = np.zeros(len(puv), dtype=bool)
+    k = min(8, len(faces))
+    _, near = cKDTree(cu).query(puv[idx], k=k)
+    near = near.reshape(len(idx), -1)
+    inside = np.zeros(len(idx), dtype=bool)
     for j in range(near.shape[1]):
         quads = uv[faces[near[:, j]]]                        # (p, 4, 2)
-        for i in np.nonzero(~ok)[0]:
-            if points_in_polygon(puv[i:i + 1], quads[i])[0]:
-                ok[i] = True
-    return points[ok]
+        # point in convex quad: same side of all four edges
+        a = quads
+        b = np.roll(quads, -1, axis=1)
+        pq = puv[idx][:, None, :] - a
+        e = b - a
+        cr = e[..., 0] * pq[..., 1] - e[..., 1] * pq[..., 0]
+        inside |= np.all(cr >= 0, axis=1) | np.all(cr <= 0, axis=1)
+    return points[idx[inside]]

@@ -82,9 +82,11 @@ class PrincipalMesh:
         return float(e.min()), float(e.max())
 
 
-def _centre(surface, scale_k, tol, n=33):
-    """A parameter point near the middle of the region where the principal directions are
-    well defined."""
+def _centre(surface, scale_k, tol, probe_step, n=33, candidates: int = 9):
+    """The seed point of the two central lines: among ``candidates`` points of the region where
+    the principal directions are well defined (nearest the middle first), the one whose two
+    curvature lines are longest together (an umbilic on a central line would cut it short and
+    with it every line seeded along it)."""
     u, v, ins = surface.sample(n)
     u, v = u[ins], v[ins]
     if not len(u):
@@ -99,8 +101,18 @@ def _centre(surface, scale_k, tol, n=33):
     c = np.array([u.mean(), v.mean()])
     d = np.hypot(u - c[0], v - c[1])
     d[~ok] = np.inf
-    k = int(np.argmin(d))
-    return np.array([u[k], v[k]])
+    order = np.argsort(d)[:min(candidates, int(ok.sum()))]
+    # spread the candidates: the nearest, then every few grid points further out
+    pick = order[:: max(1, len(order) // candidates)][:candidates]
+    seeds = np.stack([u[pick], v[pick]], -1)
+    diag = surface.scale
+    lines = trace_lines(surface, np.vstack([seeds, seeds]), np.r_[np.zeros(len(pick)), np.ones(len(pick))],
+                        probe_step, 2 * diag, tol, scale_k)
+    score = np.array([lines[i].length * lines[i + len(pick)].length for i in range(len(pick))])
+    # prefer the middle unless another candidate's lines are clearly longer
+    best = int(np.argmax(score))
+    k = 0 if score[0] >= 0.8 * score[best] else best
+    return seeds[k]
 
 
 def _seeds(line, spacing):
@@ -171,9 +183,9 @@ def principal_mesh(surface, target: float | None = None, counts=None, *, tol: To
         Limit on the number of lines per family (guards against runaway refinement).
     """
     scale_k = curvature_scale(surface)
-    c = _centre(surface, scale_k, tol)
     diag = surface.scale
-    probe_step = (target if target is not None else diag / 40) / 8
+    probe_step = (target if target is not None else diag / 40) / 2
+    c = _centre(surface, scale_k, tol, probe_step)
     if target is None:
         if counts is None:
             raise RemeshError("give target (an edge length) or counts (nu, nv)", parameter="target")
@@ -230,8 +242,17 @@ def principal_mesh(surface, target: float | None = None, counts=None, *, tol: To
         grid, valid, ambiguous = _assemble(*lines)
     faces, cells = grid_faces(valid)
     if not len(faces):
+        n_umb = sum(STOP_UMBILIC in ln.stops for fam in lines for ln in fam)
+        longest = max(ln.length for fam in lines for ln in fam) / diag
+        if valid.sum() >= 4 and (n_umb or longest > 1.5):
+            raise RemeshError(
+                f"surface {surface.name!r}: its curvature lines do not make a grid ({int(valid.sum())} crossings, no "
+                f"quad; {n_umb} lines stop at umbilics, the longest runs {longest:.1f} times the surface's size): the "
+                "surface is close to umbilic (nearly spherical or flat) over much of its region, where principal "
+                "directions wander; such a surface has no regular principal net: model it with a circular mesh "
+                "(cyclidic_cad.primitives) or split it into regions away from its umbilics", parameter="surface")
         raise RemeshError(f"surface {surface.name!r}: the curvature lines traced at target {min(spacing):.4g} make no "
-                          "quad inside the region; choose a smaller target", parameter="target")
+                          f"quad inside the region (size {diag:.4g}); choose a smaller target", parameter="target")
     p, q = valid.shape
     used = np.unique(faces)
     remap = -np.ones(p * q, dtype=np.int64)

@@ -35,11 +35,15 @@ def points_in_polygon(p, polygon) -> np.ndarray:
     p = np.asarray(p, dtype=float).reshape(-1, 2)
     q = np.asarray(polygon, dtype=float)
     a, b = q, np.roll(q, -1, axis=0)
-    x, y = p[:, 0:1], p[:, 1:2]
-    cond = (a[None, :, 1] > y) != (b[None, :, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xi = a[None, :, 0] + (y - a[None, :, 1]) * (b[None, :, 0] - a[None, :, 0]) / (b[None, :, 1] - a[None, :, 1])
-    return (np.count_nonzero(cond & (x < xi), axis=1) % 2) == 1
+    out = np.zeros(len(p), dtype=bool)
+    chunk = max(1, 2_000_000 // max(len(q), 1))       # points x edges kept to a few million
+    for i in range(0, len(p), chunk):
+        x, y = p[i:i + chunk, 0:1], p[i:i + chunk, 1:2]
+        cond = (a[None, :, 1] > y) != (b[None, :, 1] > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xi = a[None, :, 0] + (y - a[None, :, 1]) * (b[None, :, 0] - a[None, :, 0]) / (b[None, :, 1] - a[None, :, 1])
+        out[i:i + chunk] = (np.count_nonzero(cond & (x < xi), axis=1) % 2) == 1
+    return out
 
 
 class Surface:
