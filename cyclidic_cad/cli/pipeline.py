@@ -35,7 +35,7 @@ from .safety import OutputError, check_name, check_targets, child_dies_with_pare
 __all__ = ["Source", "BuildOptions", "RemeshOptions", "load", "make_net", "measure_net", "build", "FORMATS", "parse_panels",
            "UNIT_METRES"]
 
-FORMATS = ("step", "brep", "glb", "stl", "png", "csv")
+FORMATS = ("step", "brep", "glb", "stl", "png", "csv", "ifc", "3dm", "dxf", "obj")
 DEFAULT_FORMATS = ("step", "png")
 UNIT_METRES = {"m": 1.0, "mm": 0.001}
 
@@ -486,6 +486,32 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             with T("csv"):
                 fab.write_cutting_list(path("csv"))
             written.append("csv")
+        if any(f in fmts for f in ("ifc", "3dm", "dxf", "obj")):   # issue 15: cyclidic_cad.exchange writers
+            if fab is None and any(f in fmts for f in ("dxf", "obj")):
+                raise CyclidicInputError("--format dxf/obj needs panels", parameter="format")
+            if "ifc" in fmts:
+                from ..exchange.ifc import write_ifc
+                with T("ifc"):
+                    write_ifc(path("ifc"), fab, net=net, name=name, unit=out_unit)
+                written.append("ifc")
+            if "3dm" in fmts:
+                from ..exchange.rhino import write_3dm
+                with T("3dm"):
+                    write_3dm(path("3dm"), net, fab, unit=out_unit, name=name)
+                written.append("3dm")
+            if "dxf" in fmts:
+                from ..fabrication.dxf import write_cutting_sheets
+                with T("dxf"):
+                    k = 1000.0 if out_unit == "mm" else 1.0
+                    write_cutting_sheets(path("dxf"), fab, sheet=(3.0 * k, 1.5 * k), gap=0.02 * k, unit=out_unit)
+                written.append("dxf")
+            if "obj" in fmts:
+                from ..exchange.lines import write_line_model, write_panel_obj
+                with T("obj"):
+                    write_panel_obj(path("obj"), fab)
+                    if fab.beams is not None:
+                        write_line_model(path("lines.json"), fab, unit=out_unit)
+                written += ["obj"] + (["lines.json"] if fab.beams is not None else [])
         if "png" in fmts:
             from ..render import render_model
             with T("png"), status("rendering", progress_stream):

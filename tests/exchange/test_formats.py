@@ -132,3 +132,23 @@ def test_missing_dependency_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "rhino3dm", None)      # import rhino3dm -> ImportError
     with pytest.raises(MissingDependencyError, match=r"pip install 'cyclidic-cad\[3dm\]'"):
         require("rhino3dm")
+
+
+def test_cli_build_writes_the_exchange_formats(tmp_path):
+    pytest.importorskip("ifcopenshell")
+    pytest.importorskip("rhino3dm")
+    ezdxf = pytest.importorskip("ezdxf")
+    from cyclidic_cad.cli.pipeline import BuildOptions, build, load
+    out = tmp_path / "out"
+    rep = build(load("four_patch_crease", {}), BuildOptions(out=str(out), panels=((2, 2), None),
+                                                            formats=("ifc", "3dm", "dxf", "obj")))
+    assert sorted(rep["files"]) == sorted(f"four_patch_crease.{e}" for e in
+                                          ("ifc", "3dm", "dxf", "obj", "lines.json", "report.json"))
+    import ifcopenshell
+    import rhino3dm
+    f = ifcopenshell.open(str(out / "four_patch_crease.ifc"))
+    assert len(f.by_type("IfcPlate")) == rep["panels"] and len(f.by_type("IfcBeam")) == rep["beams"]
+    m = rhino3dm.File3dm.Read(str(out / "four_patch_crease.3dm"))
+    assert sum(1 for o in m.Objects if o.Attributes.Name.startswith("crease")) == rep["crease_edges"]
+    d = ezdxf.readfile(str(out / "four_patch_crease.dxf"))
+    assert len(d.modelspace().query("LWPOLYLINE[layer=='OUTLINE']")) == rep["panels"]
