@@ -86,7 +86,8 @@ def test_core_suite_passes_in_freecads_python():
         pytest.skip("system Python lacks numpy/scipy/pytest/hypothesis (apt-get install freecad python3-pytest "
                     "python3-hypothesis)")
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
-    r = subprocess.run(["/usr/bin/python3", "-m", "pytest", "-q", "-p", "no:cacheprovider", "tests/core"],
+    r = subprocess.run(["/usr/bin/python3", "-m", "pytest", "-q", "-p", "no:cacheprovider", "tests/core",
+                        "tests/analysis", "tests/remesh/test_surface.py", "tests/remesh/test_fit.py"],
                        cwd=ROOT, capture_output=True, text=True, env=env)
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
 
