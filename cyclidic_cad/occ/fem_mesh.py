@@ -282,6 +282,7 @@ def build_model(net, spec, shape=None):
     """The finite-element model ``spec.model`` asks for: a :class:`ShellMesh` (gmsh on the exact
     faces, ``spec.element_size``) or a :class:`~cyclidic_cad.structure.model.BeamModel` (the
     fabrication layout's beams and members, ``spec.section``)."""
+    spec = spec.resolved(net.mesh)
     spec.check(net.mesh)
     if spec.model == "gridshell":
         from ..structure.gridshell import gridshell_model

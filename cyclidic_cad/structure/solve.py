@@ -153,6 +153,7 @@ def solve(model, spec: AnalysisSpec, mesh, ccx: str | None = None, threads: int 
           title: str = "cyclidic_cad") -> StructureResult:
     """Loads, deck, ``ccx`` and results for ``model`` (a ShellMesh or BeamModel of the net whose
     QuadMesh is ``mesh``)."""
+    spec = spec.resolved(mesh)
     spec.check(mesh)
     T = dict(getattr(model, "timings", {}) or {})
     t0 = time.perf_counter()

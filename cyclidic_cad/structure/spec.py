@@ -26,6 +26,7 @@ __all__ = ["StructureInputError", "Material", "Gravity", "Pressure", "PointLoad"
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 ANALYSES = ("static", "buckling")
 MODELS = ("shell", "gridshell")
+GRID_SIDES = ("u_min", "u_max", "v_min", "v_max")
 
 
 class StructureInputError(CyclidicInputError):
@@ -132,11 +133,14 @@ class Support:
     vertices: tuple = ()
     edges: tuple = ()
     dofs: tuple = (1, 2, 3)
+    grid: tuple = ()
 
     @classmethod
-    def fixing(cls, fix, vertices=(), edges=()):
-        """``Support.fixing(["ux", "uz"], edges=[(0, 1)])``."""
-        return cls(tuple(vertices), tuple(tuple(e) for e in edges), tuple(DOF_NAMES.index(f) + 1 for f in fix))
+    def fixing(cls, fix, vertices=(), edges=(), grid=()):
+        """``Support.fixing(["ux", "uz"], edges=[(0, 1)])``; ``grid``: sides of a grid mesh among
+        ``u_min, u_max, v_min, v_max`` (every edge of that boundary row or column)."""
+        return cls(tuple(vertices), tuple(tuple(e) for e in edges), tuple(DOF_NAMES.index(f) + 1 for f in fix),
+                   tuple(grid))
 
 
 @dataclass(frozen=True)
@@ -244,6 +248,8 @@ class AnalysisSpec:
                 o["vertices"] = list(s.vertices)
             if s.edges:
                 o["edges"] = [list(e) for e in s.edges]
+            if s.grid:
+                o["grid"] = list(s.grid)
             sups.append(o)
         return {"model": self.model, "thickness": self.thickness,
                 "material": {"E": self.material.E, "nu": self.material.nu, "density": self.material.density},
@@ -251,6 +257,30 @@ class AnalysisSpec:
                 "buckling_modes": self.buckling_modes, "loads": [load(x) for x in self.loads], "supports": sups}
 
     # ------------------------------------------------------------------ checks against a net
+    def resolved(self, mesh) -> "AnalysisSpec":
+        """A copy whose supports' ``grid`` sides are replaced by their edges (``mesh.grid`` needed)."""
+        from dataclasses import replace
+        sups = []
+        for i, s in enumerate(self.supports):
+            if not s.grid:
+                sups.append(s)
+                continue
+            g = getattr(mesh, "grid", None)
+            if g is None:
+                raise StructureInputError(f"supports[{i}].grid: the net's mesh is not a grid (give edges)",
+                                          parameter=f"supports[{i}].grid")
+            nv = g.cols + 1
+            edges = list(s.edges)
+            for side in s.grid:
+                if side in ("u_min", "u_max"):
+                    i0 = 0 if side == "u_min" else g.rows
+                    edges += [(i0 * nv + j, i0 * nv + j + 1) for j in range(g.cols)]
+                else:
+                    j0 = 0 if side == "v_min" else g.cols
+                    edges += [(i * nv + j0, (i + 1) * nv + j0) for i in range(g.rows)]
+            sups.append(Support(s.vertices, tuple(edges), s.dofs))
+        return replace(self, supports=sups)
+
     def check(self, mesh) -> None:
         """Refuse vertex indices and edges the net does not have (``mesh``: the net's QuadMesh)."""
         nv = mesh.n_vertices
@@ -341,7 +371,7 @@ def _load(x, where):
 def _support(x, where):
     if not isinstance(x, dict):
         raise StructureInputError(f"{where} must be an object", parameter=where)
-    _unknown(x, ("vertices", "edges", "fix"), where)
+    _unknown(x, ("vertices", "edges", "grid", "fix"), where)
     if "fix" not in x or not x["fix"]:
         raise StructureInputError(f"{where}.fix is missing or empty (any of {', '.join(DOF_NAMES)})",
                                   parameter=f"{where}.fix")
@@ -354,9 +384,14 @@ def _support(x, where):
     verts = tuple(_int(v, f"{where}.vertices[{j}]") for j, v in enumerate(_list(x.get("vertices", []),
                                                                                  f"{where}.vertices")))
     edges = _edges(x.get("edges", []), f"{where}.edges")
-    if not verts and not edges:
-        raise StructureInputError(f"{where}: give vertices or edges", parameter=where)
-    return Support(verts, edges, tuple(sorted(set(dofs))))
+    grid = tuple(_list(x.get("grid", []), f"{where}.grid"))
+    for j, g in enumerate(grid):
+        if g not in GRID_SIDES:
+            raise StructureInputError(f"{where}.grid[{j}]: unknown side {g!r} (known: {', '.join(GRID_SIDES)})",
+                                      parameter=f"{where}.grid[{j}]")
+    if not verts and not edges and not grid:
+        raise StructureInputError(f"{where}: give vertices, edges or grid sides", parameter=where)
+    return Support(verts, edges, tuple(sorted(set(dofs))), grid)
 
 
 def read_analysis(path) -> AnalysisSpec:
