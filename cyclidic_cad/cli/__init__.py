@@ -137,6 +137,8 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument("--mod-dir", default=None, help="FreeCAD Mod folder (default: asked from FreeCAD)")
     f.add_argument("--copy", action="store_true", help="copy instead of linking")
     f.add_argument("--uninstall", action="store_true", help="remove the workbench")
+    from .structure import add_parsers as _structure_parsers
+    _structure_parsers(sub, _set_pair)
     return p
 
 
@@ -409,6 +411,8 @@ def cmd_freecad_install(args, out):
 
 COMMANDS = {"templates": cmd_templates, "build": cmd_build, "check": cmd_check, "circularize": cmd_circularize,
             "remesh": cmd_remesh, "freecad-install": cmd_freecad_install}
+from .structure import COMMANDS as _STRUCTURE_COMMANDS  # noqa: E402 - analyse, sweep
+COMMANDS.update(_STRUCTURE_COMMANDS)
 
 
 def main(argv=None, stdout=None, stderr=None) -> int:
