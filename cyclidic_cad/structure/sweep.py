@@ -89,7 +89,7 @@ def run_sweep(task, points: list, *args, scheduler: str | None = None, workers: 
         client = Client(scheduler)
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker, processes=True,
-                               dashboard_address=None)
+                               dashboard_address=":0")
         client = Client(cluster)
     rows = [None] * len(points)
     t0 = time.perf_counter()
