@@ -9,8 +9,9 @@ pytestmark = pytest.mark.skipif(shutil.which("freecadcmd") is None and shutil.wh
                                 reason="freecadcmd is not installed")
 
 
-def test_readme_freecad_examples(freecad):
-    res = freecad.run("fc_readme.py", readme=os.path.join(ROOT, "README.md"))
+@pytest.mark.parametrize("page", ["README.md", "docs/freecad.md"])
+def test_readme_freecad_examples(freecad, page):
+    res = freecad.run("fc_readme.py", readme=os.path.join(ROOT, page))
     assert res["blocks"] >= 1 and res["docs"]
     for d in res["docs"]:
         assert d["valid"] and not d["errors"] and d["objects"] >= 3
