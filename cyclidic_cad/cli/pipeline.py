@@ -162,7 +162,15 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
             res = spec.mesh.circularity_residuals()
             if ropt.mode == "always" or not np.all(res <= tol.circularity):
                 off, diag = (True, None) if ropt.mode == "always" else _off_principal(spec.mesh, tol)
-                if ropt.mode != "never" and off and not len(getattr(diag, "irregular", ())):
+                if diag is not None and len(diag.irregular):
+                    # before any long step: no circularization repairs topology
+                    from ..errors import MeshError
+                    from ..net import irregular_message
+                    raise MeshError(irregular_message(diag.irregular, diag.irregular_valence)
+                                    + ": a cyclidic net needs valence 4 inside; see cyclidic_cad.openings "
+                                    "(openings around irregular vertices) or remesh the surface",
+                                    vertex=int(diag.irregular[0]))
+                if ropt.mode != "never" and off:
                     from ..remesh import PolygonMesh
                     why = "--remesh always" if diag is None else (
                         f"its polylines run {diag.median_deviation_deg:.1f} deg (median) off the principal curvature "
