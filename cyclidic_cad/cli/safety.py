@@ -122,12 +122,13 @@ def child_dies_with_parent():  # pragma: no cover - runs in the forked child
 _FORBIDDEN = {"/": "'/'", "\\": "a backslash", "\0": "a NUL character"}
 
 
-def check_name(name: str, parameter: str = "name", option: str = "--name") -> str:
+def check_name(name: str, parameter: str = "name", option: str = "--name", step: bool = True) -> str:
     """Return ``name`` if it can be the base name of every output file and the STEP product
     name, else raise :class:`CyclidicInputError` naming what is wrong: no control characters,
     no ``/``, backslash or NUL, not starting with ``.`` or ``-``, at most :data:`MAX_NAME_BYTES`
-    bytes in UTF-8, no surrogates, and no apostrophe directly followed by ``,`` or ``)``
-    (OCCT's STEP reader, 7.6 to 7.9, ends the string there and reports "Incorrect Syntax")."""
+    bytes in UTF-8, no surrogates, and (``step``) nothing OCCT's STEP reader misreads
+    (:func:`cyclidic_cad.occ.step.step_name_problem`: an apostrophe followed by ``,`` or ``)``
+    ends the string there with "Incorrect Syntax")."""
     def bad(why):
         shown = repr(name) if len(str(name)) <= 60 else repr(name[:40]) + f"... ({len(name)} characters)"
         return CyclidicInputError(f"{option} {shown}: {why}", parameter=parameter)
@@ -148,10 +149,11 @@ def check_name(name: str, parameter: str = "name", option: str = "--name") -> st
     if n > MAX_NAME_BYTES:
         raise bad(f"a name is limited to {MAX_NAME_BYTES} bytes in UTF-8 (this one has {n}): the file names add "
                   "extensions and must stay within 255 bytes")
-    for i in range(len(name) - 1):
-        if name[i] == "'" and name[i + 1] in ",)":
-            raise bad(f"an apostrophe followed by {name[i + 1]!r} (at position {i}) cannot be read back from "
-                      "STEP by OpenCascade's reader")
+    if step:
+        from ..occ.step import step_name_problem
+        why = step_name_problem(name)
+        if why:
+            raise bad(f"{why} cannot be read back from STEP by OpenCascade's reader")
     return name
 
 

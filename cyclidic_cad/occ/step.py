@@ -20,7 +20,6 @@ a cheap validity check of a written file that transfers only the named groups.
 from __future__ import annotations
 
 import io
-import itertools
 import operator
 import os
 from dataclasses import dataclass, field
@@ -45,7 +44,8 @@ from OCP.XSControl import XSControl_WorkSession
 from .. import __version__
 from .export import _unit, as_model, atomic_path, make_document, quiet_messages, saved_static
 
-__all__ = ["export_step", "read_step", "check_step", "StepContents", "StepCheck", "SCHEMAS", "ORIGINATING_SYSTEM"]
+__all__ = ["export_step", "read_step", "check_step", "StepContents", "StepCheck", "SCHEMAS", "ORIGINATING_SYSTEM",
+           "step_name_problem", "check_step_names", "step_product_names", "reader_messages"]
 
 #: user-facing schema names -> OCCT ``write.step.schema`` values
 SCHEMAS = {"AP214": "AP214IS", "AP242": "AP242DIS", "AP203": "AP203"}
@@ -72,6 +72,7 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
     memory), kept for ``bench/bench_step.py``.
     """
     model = as_model(model_or_groups, name)
+    check_step_names(model)
     occ_unit, _ = _unit(unit)
     try:
         occ_schema = SCHEMAS[schema.upper()]
@@ -90,7 +91,10 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         writer = STEPCAFControl_Writer(XSControl_WorkSession(), False)
         writer.SetColorMode(True)
         writer.SetNameMode(True)
-        writer.SetLayerMode(_baseline)  # OCCT's layer pass looks every part up: quadratic in parts
+        # OCCT's own layer pass writes the PRESENTATION_LAYER_ASSIGNMENTs (it looks every part up,
+        # quadratic in parts, but adding them from Python costs ~2-10 ms per item: OCP's handle
+        # conversion to Standard_Transient; measured in bench/bench_step.py)
+        writer.SetLayerMode(True)
         if not writer.Transfer(doc, STEPControl_AsIs):
             raise RuntimeError(f"OCCT could not translate the model for {path}")
         header = APIHeaderSection_MakeHeader(writer.ChangeWriter().Model())
@@ -105,64 +109,122 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         if _baseline:
             _write_model_buffered(writer, tmp)
         else:
-            _write_model(writer, tmp, _layer_items(writer.ChangeWriter().Model(), model))
+            _write_model(writer, tmp)
     return os.fspath(path)
 
 
-# 16 decimals: >= 16 significant digits for every value (OCCT's default prints 12)
+def step_name_problem(text: str) -> str | None:
+    """Why OCCT's STEP reader (7.6 to 7.9) would not give ``text`` back intact from a string
+    literal its writer made, or None.  Measured: an apostrophe followed by ``,`` or ``)`` ends
+    the string early ("Incorrect Syntax", the rest of the entity lost), a carriage return is
+    dropped, and a backslash followed by ``X``, ``S`` or ``P`` is decoded as an ISO 10303-21
+    escape although the writer doubled the backslash.  Quotes elsewhere, parentheses, commas,
+    backslashes, newlines, tabs and any Unicode character come back intact."""
+    import re
+    m = re.search(r"'[,)]", text)
+    if m:
+        return f"an apostrophe followed by {text[m.start() + 1]!r} (at position {m.start()})"
+    if "\r" in text:
+        return "a carriage return"
+    m = re.search(r"\\(X[024]?\\|S\\|P[A-I]\\)", text)
+    if m:
+        return f"a backslash followed by {text[m.start() + 1]!r} (at position {m.start()})"
+    return None
+
+
+def check_step_names(model) -> None:
+    """Raise ``ValueError`` naming the first name of ``model`` (root, groups, layers, parts) that
+    OCCT's reader cannot read back from STEP (:func:`step_name_problem`)."""
+    names = [("the model name", model.name)]
+    for g in model.groups:
+        names += [(f"group name", g.name), (f"layer name of group {g.name!r}", g.layer)]
+        names += [(f"name of a shape of group {g.name!r}", n) for n in g.names]
+    for what, text in names:
+        why = step_name_problem(str(text))
+        if why:
+            raise ValueError(f"{what} {text!r} cannot be written to STEP and read back intact: it contains {why}")
+
+
+def step_product_names(model) -> set:
+    """The product names :func:`export_step` writes for ``model``: the root, every group and
+    every distinct part (a located copy of a shape is an instance of the same part)."""
+    from OCP.TopLoc import TopLoc_Location
+    out = {model.name}
+    loc = TopLoc_Location()
+    for g in model.groups:
+        out.add(g.name)
+        seen = {}
+        for shape, n in zip(g.shapes, g.names):
+            bare = shape.Located(loc)
+            if not any(o.IsEqual(bare) for o in seen.get(hash(bare), ())):
+                seen.setdefault(hash(bare), []).append(bare)
+                out.add(n)
+    return out
+
+
+def _add_layers(step_model, layers: dict) -> None:
+    """Add one ``PRESENTATION_LAYER_ASSIGNMENT`` per layer (``{name: [shape items]}``) to the
+    translated model, as OCCT's own layer pass does (name, description ``'visible'``, the items),
+    so that OCCT serialises them with everything else."""
+    from OCP.StepVisual import (StepVisual_HArray1OfLayeredItem, StepVisual_LayeredItem,
+                                StepVisual_PresentationLayerAssignment)
+    for name, items in layers.items():
+        arr = StepVisual_HArray1OfLayeredItem(1, len(items))
+        for i, item in enumerate(items, 1):
+            li = StepVisual_LayeredItem()
+            li.SetValue(item)
+            arr.SetValue(i, li)
+        pla = StepVisual_PresentationLayerAssignment()
+        pla.Init(TCollection_HAsciiString(_occ_ascii(name)), TCollection_HAsciiString("visible"), arr)
+        step_model.AddWithRefs(pla)
+
+
+def _occ_ascii(text: str) -> str:
+    """``text`` as OCCT's STEP translator passes names on: the characters themselves (OCP hands
+    them over as UTF-8, which is what OCCT writes for product names, codepage UTF-8)."""
+    return str(text)
+
+
+# 16 decimals: >= 17 significant digits for every value, which reads back to the same double
+# (OCCT's default prints 12 and suppresses trailing zeros; its zero suppression only looks at
+# the first 16 characters of a number, so it cannot be combined with 16 decimals)
 _REAL_DECIMALS = 16
-# OCCT writes every real with exactly 16 decimals here; integral values are shortened to "x."
-# (and a zero mantissa "0.E+00" to "0."), which keeps files about as small as OCCT's own
+# the previous writer shortened integral reals by a text replacement afterwards (baseline only)
 _ZERO_DECIMALS = b"." + b"0" * _REAL_DECIMALS
 
 
-def _step_writer(writer):
+def _step_writer(writer, zero_suppress: bool = False):
     """An ``StepData_StepWriter`` holding the text of the translated model of ``writer`` (an
-    ``STEPCAFControl_Writer`` after ``Transfer``): OCCT's entity text (what ``Write`` uses)
-    except that reals carry 16 decimals."""
+    ``STEPCAFControl_Writer`` after ``Transfer``), reals with 16 decimals through the writer's
+    own ``Interface_FloatWriter`` settings."""
     model = writer.ChangeWriter().Model()
     protocol = writer.ChangeWriter().WS().Protocol()
     sw = StepData_StepWriter(model)
     fw = sw.FloatWriter()
     fw.SetFormat(f"%.{_REAL_DECIMALS}E", True)
     fw.SetFormatForRange(f"%.{_REAL_DECIMALS}f", 0.1, 1000.0)
+    fw.SetZeroSuppress(zero_suppress)
     sw.SendModel(protocol, False)
     return sw
 
 
-def _shorten(text: str) -> str:
-    """Integral reals ``x.0000000000000000`` -> ``x.``, ``0.E+00`` -> ``0.`` (OCCT's own short forms)."""
-    return text.replace(_ZERO_DECIMALS_S, ".").replace("0.E+00", "0.")
-
-
-_ZERO_DECIMALS_S = _ZERO_DECIMALS.decode()
 _TO_C_STRING = operator.methodcaller("ToCString")
 #: lines per chunk streamed to the file (a few MB of text)
 _CHUNK_LINES = 50_000
 
 
-def _write_model(writer, path, layers: dict | None = None):
-    """Write the translated STEP model of ``writer`` to ``path``, full-precision reals, the text
-    streamed line chunk by line chunk (what ``StepData_StepWriter::Print`` writes: every line
-    and a newline) and shortened per chunk; the patterns hold no newline, so chunking at line
-    ends gives the same bytes as shortening the whole text.  ``layers`` (``{name: [entity
-    numbers]}``): layer assignments written as the last entities of the data section."""
+def _write_model(writer, path):
+    """Write the translated STEP model of ``writer`` to ``path``: exactly the lines OCCT's
+    ``StepData_StepWriter`` made (what its ``Print`` writes: every line and a newline), streamed
+    chunk by chunk instead of held in memory twice; nothing in the text is changed."""
     sw = _step_writer(writer)
     n = sw.NbLines()
     line = sw.Line
-    tail = []
-    if layers:
-        if n < 2 or line(n - 1).ToCString() != "ENDSEC;" or not line(n).ToCString().startswith("END-ISO"):
-            raise RuntimeError("unexpected end of OCCT's STEP text")
-        tail = _layer_lines(layers, writer.ChangeWriter().Model().NbEntities() + 1)
-        n -= 2
     # OCP decodes each C string as UTF-8: encoding as UTF-8 gives OCCT's bytes back
     with open(path, "w", encoding="utf-8", newline="\n") as fh:
         for a in range(1, n + 1, _CHUNK_LINES):
             b = min(n, a + _CHUNK_LINES - 1)
-            fh.write(_shorten("\n".join(map(_TO_C_STRING, map(line, range(a, b + 1))))) + "\n")
-        if tail:
-            fh.write("\n".join(tail) + "\nENDSEC;\n" + line(n + 2).ToCString() + "\n")
+            fh.write("\n".join(map(_TO_C_STRING, map(line, range(a, b + 1)))) + "\n")
 
 
 def _write_model_buffered(writer, path):
@@ -224,12 +286,10 @@ def _product_name(pd) -> str:
 
 
 def _layer_items(model, cmodel) -> dict:
-    """``{layer: [entity numbers]}``: for each layer of ``cmodel`` (a :class:`Model`), the
-    shape items (solids, shells, curve sets) of the parts of the groups on it, found by walking
-    the translated product tree root -> group -> part: the items OCCT's layer pass assigns,
-    without its per-part search.  Entity numbers are found by identity in one pass over the
-    model (OCP hands entities back to OCCT slowly, ~0.5 ms each, and ``Model.Number`` does not
-    find them)."""
+    """``{layer: [shape items]}``: for each layer of ``cmodel`` (a :class:`Model`), the shape
+    items (solids, shells, curve sets) of the parts of the groups on it, found by walking the
+    translated product tree root -> group -> part: the items OCCT's layer pass assigns, without
+    its per-part search (quadratic in the number of parts)."""
     from OCP.StepGeom import StepGeom_Placement
     roots, children, reps, _ = _product_tree(model)
     root = next((r for r in roots if _product_name(r) == cmodel.name), roots[0] if roots else None)
@@ -239,7 +299,6 @@ def _layer_items(model, cmodel) -> dict:
     for nauo, gpd in children.get(id(root), []):
         by_name.setdefault(_product_name(gpd), gpd)
     layers: dict = {}
-    keep = {}
     for g in cmodel.groups:
         gpd = by_name.get(g.name)
         if gpd is None:
@@ -254,44 +313,8 @@ def _layer_items(model, cmodel) -> dict:
                 for i in range(1, its.Length() + 1):
                     item = its.Value(i)
                     if not isinstance(item, StepGeom_Placement):
-                        keep[id(item)] = item
-                        items.append(id(item))
-    number = {}
-    ids = map(id, map(model.Value, range(1, model.NbEntities() + 1)))  # in C, no Python loop per entity
-    for i in itertools.compress(itertools.count(1), map(keep.__contains__, ids)):
-        number[id(model.Value(i))] = i
-        if len(number) == len(keep):
-            break
-    if len(number) != len(keep):
-        raise RuntimeError("STEP layers: some shape items are not in the translated model")
-    return {name: [number[k] for k in items] for name, (items, _) in layers.items() if items}
-
-
-def _step_string(text: str) -> str:
-    """A STEP (ISO 10303-21) string literal: quotes doubled, backslashes escaped, characters
-    outside printable ASCII as ``\\X2\\hhhh\\X0\\`` (``\\X4\\`` beyond the BMP)."""
-    out = []
-    for ch in text:
-        if ch == "'":
-            out.append("''")
-        elif ch == "\\":
-            out.append("\\\\")
-        elif 32 <= ord(ch) < 127:
-            out.append(ch)
-        else:
-            out.append(f"\\X2\\{ord(ch):04X}\\X0\\" if ord(ch) < 0x10000 else f"\\X4\\{ord(ch):08X}\\X0\\")
-    return "'" + "".join(out) + "'"
-
-
-def _layer_lines(layers: dict, first: int) -> list:
-    """``PRESENTATION_LAYER_ASSIGNMENT`` entity lines numbered from ``first``, items wrapped
-    a dozen per line."""
-    lines = []
-    for k, (name, nums) in enumerate(layers.items()):
-        refs = [f"#{n}" for n in nums]
-        body = ",\n  ".join(",".join(refs[i:i + 12]) for i in range(0, len(refs), 12))
-        lines.append(f"#{first + k} = PRESENTATION_LAYER_ASSIGNMENT({_step_string(name)},'visible',\n  ({body}));")
-    return lines
+                        items.append(item)
+    return {name: items for name, (items, _) in layers.items() if items}
 
 
 @dataclass
@@ -385,8 +408,12 @@ class StepCheck:
     shape passes ``BRepCheck_Analyzer``), ``faces`` (faces of the transferred groups),
     ``groups`` ``{group name: parts}`` of the file's product tree (all groups, transferred or
     not), ``checked`` (the groups transferred), ``file_faces`` (``ADVANCED_FACE`` entities of the
-    whole file: counted, not transferred), ``entities``, ``ok`` (read, valid, something was
-    checked and ``faces`` equals the expected count if one was given)."""
+    whole file: counted, not transferred), ``entities``, ``syntax`` (the reader's fail and
+    warning messages on the file's text: syntax errors, unresolved references, wrong parameter
+    counts), ``names_missing`` / ``names_unexpected`` (expected product names not in the file, and
+    product names of the file not expected, when ``expect_names`` was given), ``ok`` (read, no
+    syntax message, valid, something was checked, ``faces`` equals the expected count and the
+    product names are the expected ones, when given)."""
 
     read: bool
     valid: bool
@@ -396,19 +423,33 @@ class StepCheck:
     file_faces: int
     entities: int
     ok: bool
+    syntax: list = field(default_factory=list)
+    names_missing: list = field(default_factory=list)
+    names_unexpected: list = field(default_factory=list)
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in ("read", "valid", "faces", "groups", "checked", "file_faces",
-                                              "entities", "ok")}
+                                              "entities", "ok", "syntax", "names_missing", "names_unexpected")}
 
 
-def check_step(path, expect_faces: int | None = None, groups=("surface",), unit: str = "m") -> StepCheck:
+def reader_messages(model) -> list:
+    """The fail and warning messages OCCT's STEP reader attached to ``model`` while parsing
+    (``StepData_StepModel.GlobalCheck``): ``["fail: ...", "warning: ..."]``."""
+    gc = model.GlobalCheck()
+    return ([f"fail: {gc.CFail(i)}" for i in range(1, gc.NbFails() + 1)]
+            + [f"warning: {gc.CWarning(i)}" for i in range(1, gc.NbWarnings() + 1)])
+
+
+def check_step(path, expect_faces: int | None = None, groups=("surface",), unit: str = "m",
+               expect_names=None) -> StepCheck:
     """Cheap validity check of a STEP file written by :func:`export_step`: parse the whole file,
     walk its product tree, transfer only the parts of the groups named in ``groups`` (if none of
     them is in the file: the first group) and check them with ``BRepCheck_Analyzer``.
 
     ``expect_faces``: the face count the transferred groups must have (e.g. the number of
-    surface patches).  Parsing stays linear in the file size (~1 s per 25 MB here); what it
+    surface patches).  ``expect_names``: the product names the file must hold, no more and no
+    less (:func:`step_product_names` of the model written).  Any message of the reader on the
+    text (``syntax``) makes ``ok`` False.  Parsing stays linear in the file size (~1 s per 25 MB here); what it
     saves is the transfer and check of every fabrication solid.  Raises nothing for a bad file:
     ``read`` is False then.
     """
@@ -421,7 +462,14 @@ def check_step(path, expect_faces: int | None = None, groups=("surface",), unit:
         if not os.path.isfile(os.fspath(path)) or reader.ReadFile(os.fspath(path)) != IFSelect_RetDone:
             return StepCheck(False, False, 0, {}, [], 0, 0, False)
         model = reader.StepModel()
+        syntax = reader_messages(model)
         file_faces = len(_typed(model, StepShape_AdvancedFace))
+        missing, unexpected = [], []
+        if expect_names is not None:
+            from OCP.StepBasic import StepBasic_Product
+            have = {p.Name().ToCString() for p in _typed(model, StepBasic_Product)}
+            want_names = {str(n) for n in expect_names}
+            missing, unexpected = sorted(want_names - have), sorted(have - want_names)
         roots, children, _, _ = _product_tree(model)
         found: dict = {}
         for root in roots:
@@ -452,6 +500,7 @@ def check_step(path, expect_faces: int | None = None, groups=("surface",), unit:
             while ex.More():
                 faces += 1
                 ex.Next()
-    ok = bool(want) and valid and (expect_faces is None or faces == int(expect_faces))
+    ok = (bool(want) and valid and (expect_faces is None or faces == int(expect_faces)) and not syntax
+          and not missing and not unexpected)
     return StepCheck(True, bool(valid and want), faces, {k: len(children.get(id(v), [])) for k, v in found.items()},
-                     want, file_faces, model.NbEntities(), ok)
+                     want, file_faces, model.NbEntities(), ok, syntax, missing, unexpected)

@@ -16,7 +16,8 @@ def written(tmp_path):
 def test_sound_file_passes(tmp_path):
     p, n = written(tmp_path)
     r = check_step(p, n)
-    assert r == {"read": True, "valid": True, "faces": n, "surface_faces": n}
+    assert r == {"read": True, "valid": True, "faces": n, "surface_faces": n, "syntax": [], "names_missing": [],
+                 "names_unexpected": []}
     assert not check_step(p, n + 1)["valid"]  # a face count that does not match is a failure
 
 
@@ -29,5 +30,19 @@ def test_truncated_file_fails(tmp_path):
 
 
 def test_missing_file_fails(tmp_path):
-    assert check_step(os.path.join(tmp_path, "nope.step"), 1) == {"read": False, "valid": False, "faces": 0,
-                                                                  "surface_faces": 0}
+    r = check_step(os.path.join(tmp_path, "nope.step"), 1)
+    assert (r["read"], r["valid"], r["faces"], r["surface_faces"]) == (False, False, 0, 0)
+
+
+def test_a_syntax_message_or_a_mangled_name_fails(tmp_path):
+    """Geometry intact, but OCCT's reader reports the text (a broken string) or a product name
+    differs from the expected ones: not valid."""
+    p, n = written(tmp_path)
+    assert check_step(p, n, names=["cyclidic net", "surface"])["valid"]
+    r = check_step(p, n, names=["cyclidic net", "surface", "creases"])
+    assert not r["valid"] and r["names_missing"] == ["creases"]
+    text = p.read_text(encoding="utf-8")
+    assert "PRODUCT('cyclidic net'" in text
+    p.write_text(text.replace("PRODUCT('cyclidic net'", "PRODUCT('cyclidic'',net'", 1), encoding="utf-8")
+    r = check_step(p, n, names=["cyclidic net", "surface"])
+    assert not r["valid"] and r["syntax"] and any("syntax" in m.lower() for m in r["syntax"])

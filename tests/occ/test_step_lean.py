@@ -80,18 +80,24 @@ def _translated(model):
     return w, doc
 
 
-def test_streamed_text_equals_the_whole_printed_text(tmp_path, monkeypatch):
+def test_streamed_text_is_exactly_what_occt_prints(tmp_path, monkeypatch):
+    """The file is OCCT's own serialisation (StepData_StepWriter.Print of the same model), byte for
+    byte: no text replaced, whatever the chunking; every real reads back to the same double."""
+    import io
+    import re
     res = build_shell(nets.creased_random())
     model = Model("m", res.groups())
     model.add("boxes", [BRepPrimAPI_MakeBox(1.0 + i, 2.0, 3.0).Shape() for i in range(3)])
     with saved_static({"write.surfacecurve.mode": 0}), quiet_messages():
         w, _ = _translated(model)
-        ST._write_model_buffered(w, str(tmp_path / "whole.step"))
+        buf = io.BytesIO()
+        assert ST._step_writer(w).Print(buf)
         monkeypatch.setattr(ST, "_CHUNK_LINES", 7)  # many chunk boundaries
         ST._write_model(w, str(tmp_path / "chunks.step"))
-    whole = (tmp_path / "whole.step").read_bytes()
-    assert whole == (tmp_path / "chunks.step").read_bytes()
-    assert b".0000000000000000" not in whole and b"0.E+00" not in whole
+    assert buf.getvalue() == (tmp_path / "chunks.step").read_bytes()
+    # 16 decimals: the 17 significant digits that identify a double
+    reals = re.findall(rb"-?\d+\.\d*E[+-]\d+", buf.getvalue())
+    assert reals and all(len(r.split(b".")[1].split(b"E")[0]) == 16 for r in reals)
 
 
 def test_layers_hold_the_items_of_occts_own_layer_pass(tmp_path):
