@@ -2,9 +2,10 @@
 
 Lean by default (measured in ``bench/bench_step.py``): no parameter curves on the edges
 (``write.surfacecurve.mode = 0``; readers rebuild them, exactly for the patch boundaries, which
-are iso-parameter lines), the layers written in one pass over the translated product tree
-instead of OCCT's per-part search (quadratic in the number of parts), and the text streamed
-to the file in chunks instead of being held in memory several times.  :func:`check_step` is
+are iso-parameter lines) and the text streamed to the file in chunks instead of being held in
+memory several times.  The file is exactly what OCCT serialises (nothing in the text is edited):
+layers by OCCT's own layer pass, reals with 16 decimals through the writer's float format.
+Names OCCT's reader would not give back intact are refused (:func:`step_name_problem`).  :func:`check_step` is
 a cheap validity check of a written file that transfers only the named groups.
 
 >>> import os, tempfile
@@ -137,7 +138,7 @@ def check_step_names(model) -> None:
     OCCT's reader cannot read back from STEP (:func:`step_name_problem`)."""
     names = [("the model name", model.name)]
     for g in model.groups:
-        names += [(f"group name", g.name), (f"layer name of group {g.name!r}", g.layer)]
+        names += [("group name", g.name), (f"layer name of group {g.name!r}", g.layer)]
         names += [(f"name of a shape of group {g.name!r}", n) for n in g.names]
     for what, text in names:
         why = step_name_problem(str(text))
@@ -160,29 +161,6 @@ def step_product_names(model) -> set:
                 seen.setdefault(hash(bare), []).append(bare)
                 out.add(n)
     return out
-
-
-def _add_layers(step_model, layers: dict) -> None:
-    """Add one ``PRESENTATION_LAYER_ASSIGNMENT`` per layer (``{name: [shape items]}``) to the
-    translated model, as OCCT's own layer pass does (name, description ``'visible'``, the items),
-    so that OCCT serialises them with everything else."""
-    from OCP.StepVisual import (StepVisual_HArray1OfLayeredItem, StepVisual_LayeredItem,
-                                StepVisual_PresentationLayerAssignment)
-    for name, items in layers.items():
-        arr = StepVisual_HArray1OfLayeredItem(1, len(items))
-        for i, item in enumerate(items, 1):
-            li = StepVisual_LayeredItem()
-            li.SetValue(item)
-            arr.SetValue(i, li)
-        pla = StepVisual_PresentationLayerAssignment()
-        pla.Init(TCollection_HAsciiString(_occ_ascii(name)), TCollection_HAsciiString("visible"), arr)
-        step_model.AddWithRefs(pla)
-
-
-def _occ_ascii(text: str) -> str:
-    """``text`` as OCCT's STEP translator passes names on: the characters themselves (OCP hands
-    them over as UTF-8, which is what OCCT writes for product names, codepage UTF-8)."""
-    return str(text)
 
 
 # 16 decimals: >= 17 significant digits for every value, which reads back to the same double
@@ -283,38 +261,6 @@ def _product_name(pd) -> str:
         return pd.Formation().OfProduct().Name().ToCString()
     except Exception:
         return ""
-
-
-def _layer_items(model, cmodel) -> dict:
-    """``{layer: [shape items]}``: for each layer of ``cmodel`` (a :class:`Model`), the shape
-    items (solids, shells, curve sets) of the parts of the groups on it, found by walking the
-    translated product tree root -> group -> part: the items OCCT's layer pass assigns, without
-    its per-part search (quadratic in the number of parts)."""
-    from OCP.StepGeom import StepGeom_Placement
-    roots, children, reps, _ = _product_tree(model)
-    root = next((r for r in roots if _product_name(r) == cmodel.name), roots[0] if roots else None)
-    if root is None:
-        return {}
-    by_name = {}
-    for nauo, gpd in children.get(id(root), []):
-        by_name.setdefault(_product_name(gpd), gpd)
-    layers: dict = {}
-    for g in cmodel.groups:
-        gpd = by_name.get(g.name)
-        if gpd is None:
-            continue
-        items, seen = layers.setdefault(g.layer, ([], set()))
-        for _, part in children.get(id(gpd), []):
-            if id(part) in seen:
-                continue
-            seen.add(id(part))
-            for rep in reps.get(id(part), []):
-                its = rep.Items()
-                for i in range(1, its.Length() + 1):
-                    item = its.Value(i)
-                    if not isinstance(item, StepGeom_Placement):
-                        items.append(item)
-    return {name: items for name, (items, _) in layers.items() if items}
 
 
 @dataclass
