@@ -92,6 +92,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--check-clashes", action="store_true",
                    help="check every pair of fabrication solids for overlap (OCCT Booleans); counts in the report")
     _remesh_args(b)
+    _openings_args(b)
     b.add_argument("--png-size", default="960x640", metavar="WxH", help="size of the picture (default: 960x640)")
     b.add_argument("--view", default=None, metavar="AZ,EL",
                    help="camera azimuth and elevation of the picture in degrees (default: the template's, or -55,28)")
@@ -106,6 +107,7 @@ def parser() -> argparse.ArgumentParser:
     c.add_argument("--set", dest="sets", metavar="NAME=VALUE", action="append", type=_set_pair, default=[],
                    help="override a template parameter (repeatable)")
     c.add_argument("--all", action="store_true", help="print every face (default: at most 40, worst first)")
+    _openings_args(c)
 
     z = sub.add_parser("circularize", help="move the vertices of an OBJ quad mesh until it is circular "
                        "(or planar, or conical)",
@@ -149,6 +151,33 @@ def _remesh_args(p):
     p.add_argument("--target", type=float, default=None, metavar="L",
                    help="edge length for remeshing, in the input's units (default: the input's mean edge length)")
     p.add_argument("--face", default="0", help="which face of a CAD file: index or name (default: 0)")
+
+
+def _openings_args(p):
+    p.add_argument("--openings", default=None, metavar="auto|V1,V2,...",
+                   help="open a quad mesh around its irregular vertices (auto) or these vertices (0-based, as "
+                   "'check' names them) and close the frame around each opening (docs/openings.md)")
+    p.add_argument("--caps", choices=("sphere", "plane", "none"), default="sphere",
+                   help="with --openings: close each opening by an exact spherical (or planar) cap sharing its "
+                   "boundary arcs, or leave it open (default: sphere)")
+
+
+def _openings_option(args):
+    """``--openings``: None, ``"auto"`` or a tuple of vertex indices."""
+    text = getattr(args, "openings", None)
+    if text is None:
+        return None
+    t = str(text).strip().lower()
+    if t == "auto":
+        return "auto"
+    try:
+        vs = tuple(int(x) for x in t.split(","))
+        if not vs or min(vs) < 0:
+            raise ValueError
+    except ValueError:
+        raise CyclidicInputError(f"--openings must be 'auto' or comma-separated vertex indices (0-based), got "
+                                 f"{text!r}", parameter="openings") from None
+    return vs
 
 
 def _remesh_options(args):
@@ -235,10 +264,13 @@ def cmd_build(args, out):
                         formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
                         beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step,
                         check_clashes=args.check_clashes)
-    src = load(args.source, dict(args.sets), remesh=_remesh_options(args))
+    src = load(args.source, dict(args.sets), remesh=_remesh_options(args), openings=_openings_option(args),
+               caps=args.caps)
     rep = build(src, opts)
     if not args.quiet and "remeshed" in rep:
         out.write(_remesh_summary(rep["remeshed"]))
+    if not args.quiet and "openings" in rep:
+        out.write(f"  {rep['openings']['message']}\n")
     if not args.quiet:
         out.write(f"{rep['name']}: {rep['patches']} patches, {rep['crease_edges']} crease edges, "
                   f"{rep['panels']} panels, {rep['beams']} beams, {rep['members']} members\n")
@@ -269,6 +301,10 @@ def cmd_check(args, out):
     spec = src.spec
     mesh = spec.mesh
     tol = designs_tol()
+    openings = _openings_option(args)
+    if openings is not None and src.kind in ("json", "template"):
+        raise CyclidicInputError(f"--openings applies to quad meshes (.obj/.off/.ply/.stl), not to {args.source}",
+                                 parameter="openings")
     circ = mesh.circularity_residuals()
     plan = mesh.planarity_residuals()
     out.write(f"{args.source}: {mesh.n_vertices} vertices, {mesh.n_faces} faces, {mesh.n_edges} edges, "
@@ -296,7 +332,11 @@ def cmd_check(args, out):
             out.write(f"  note: {line}\n")
         for line in d.problems:
             out.write(f"  problem: {line}\n")
-        if not d.ok:
+        if len(d.irregular):
+            out.write(f"  {_openings_advice(mesh, d.irregular)}\n")
+        if openings is not None:  # issue 11: open, close the frame around each opening, cap
+            _check_openings(src, openings, args.caps, out, tol)
+        elif not d.ok:
             where = {}
             if len(d.irregular):
                 where["vertex"] = int(d.irregular[0])
@@ -305,7 +345,9 @@ def cmd_check(args, out):
             elif len(d.non_circular):
                 where["face"] = int(d.non_circular[0])
             raise CyclidicInputError(f"{len(d.problems)} problems (listed above); 'cyclidic-cad build' remeshes a mesh "
-                                     "off the curvature lines or circularizes a nearly principal one", **where)
+                                     "off the curvature lines or circularizes a nearly principal one"
+                                     + ("; --openings auto opens the irregular vertices" if len(d.irregular) else ""),
+                                     **where)
     # the net 'build' makes (the given frame, else the fair frame) with the same checks: frame,
     # creases, and patches (singular, infinite or without positive weights)
     net, _ = make_net(spec, False, tol)
@@ -318,6 +360,32 @@ def cmd_check(args, out):
                   f"{c['measured_deg']:.6g} deg\n")
     out.write("ok\n")
     return 0
+
+
+def _openings_advice(mesh, irregular) -> str:
+    """Which option applies to the irregular vertices (:func:`cyclidic_cad.openings.irregular_advice`),
+    with the command-line option when openings apply."""
+    from ..openings import irregular_advice, make_openings
+    text = irregular_advice(mesh, irregular)
+    try:
+        make_openings(mesh, irregular)
+    except CyclidicInputError:
+        return text
+    return text + "; on the command line: --openings auto"
+
+
+def _check_openings(src, which, caps, out, tol):
+    """``check --openings``: build the openings (exit 2 naming why when there is no net) and print
+    per opening its sides, closure residual and cap gap."""
+    from .pipeline import _opened_source, openings_report
+    src = _opened_source(src, which, caps, tol)
+    entry, _ = openings_report(src.openings.net, src.openings, caps)
+    out.write(f"{entry['message']}\n")
+    for i in range(entry["count"]):
+        out.write(f"  opening {i}: {entry['sides'][i]}-sided around vertex {entry['centres'][i][0]}, loop of "
+                  f"{len(entry['loops'][i])} vertices, closure residual {entry['closure_residuals'][i]:.2e}, "
+                  f"{entry['cap_kind']} cap gap {entry['cap_gaps'][i]:.2e} (radius {entry['cap_radii'][i]:.4g})"
+                  + (" [--caps none: left open]" if caps == "none" else "") + "\n")
 
 
 def designs_tol():

@@ -51,6 +51,7 @@ class Source:
     notes: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
     remesh: object = None          # cyclidic_cad.remesh.RemeshResult when the input was remeshed
+    openings: object = None        # cyclidic_cad.openings.OpeningsResult with --openings (issue 11)
 
 
 class SourceError(CyclidicInputError):
@@ -103,14 +104,18 @@ def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", t
 
 
 def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TOLERANCE,
-         circularize: bool = True, remesh: RemeshOptions | None = None) -> Source:
+         circularize: bool = True, remesh: RemeshOptions | None = None, openings=None,
+         caps: str = "sphere") -> Source:
     """Load ``source``: a template name (``overrides`` set its parameters), a ``*.json`` net, a
     mesh (``.obj``, ``.off``, ``.ply``, ``.stl``) or a CAD face (``.step``, ``.iges``,
     ``.brep``).  A CAD face, a triangle or polygon mesh, and a quad mesh whose polylines run off
     the principal curvature directions are remeshed along the curvature lines
     (:func:`cyclidic_cad.remesh.remesh`; ``remesh`` says how, ``notes["remeshed"]`` reports
     it); another quad mesh that is not circular is circularized (``notes["circularized"]``).
-    With ``circularize=False`` a quad mesh is returned as it is."""
+    With ``circularize=False`` a quad mesh is returned as it is.  ``openings`` (``"auto"`` or
+    vertex indices) opens a quad mesh around those (or its irregular) vertices and circularizes it
+    with frame closure and ``caps`` (``"sphere"``, ``"plane"`` or ``"none"``) instead:
+    :func:`cyclidic_cad.openings.build_openings`, kept as ``Source.openings``."""
     overrides = dict(overrides or {})
     ropt = remesh or RemeshOptions()
     if ropt.mode not in ("auto", "always", "never"):
@@ -158,6 +163,8 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
         kind = ext.lstrip(".")
         src = Source(spec, kind, source)
         src.timings["load"] = time.perf_counter() - t0
+        if openings is not None:
+            return _opened_source(src, openings, caps, tol)
         if kind != "json" and circularize:
             res = spec.mesh.circularity_residuals()
             if ropt.mode == "always" or not np.all(res <= tol.circularity):
@@ -167,8 +174,8 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
                     from ..errors import MeshError
                     from ..net import irregular_message
                     raise MeshError(irregular_message(diag.irregular, diag.irregular_valence)
-                                    + ": a cyclidic net needs valence 4 inside; see cyclidic_cad.openings "
-                                    "(openings around irregular vertices) or remesh the surface",
+                                    + ": a cyclidic net needs valence 4 inside; use --openings auto (openings "
+                                    "around irregular vertices, cyclidic_cad.openings) or remesh the surface",
                                     vertex=int(diag.irregular[0]))
                 if ropt.mode != "never" and off:
                     from ..remesh import PolygonMesh
@@ -191,12 +198,62 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
                                              "iterations": int(opt.iterations)}
                 src.timings["circularize"] = time.perf_counter() - t1
         return src
+    if openings is not None:
+        raise CyclidicInputError(f"--openings applies to quad meshes (.obj/.off/.ply/.stl), not to {source}",
+                                 parameter="openings")
     d = designs.get(source)  # raises "unknown template" naming the known ones
     res = d.build(**overrides)
     src = Source(res.spec, "template", None, res)
     src.notes["parameters"] = {**d.defaults(), **{k: designs.coerce(d, k, v) for k, v in overrides.items()}}
     src.timings["template"] = time.perf_counter() - t0
     return src
+
+
+class OpeningsBuildError(CyclidicInputError):
+    """``--openings``: the circular optimisation with frame closure (and caps) found no net."""
+
+
+def _opened_source(src: Source, which, caps: str, tol) -> Source:
+    """Issue 11: open ``src``'s quad mesh around ``which`` (``"auto"``: its irregular vertices, or
+    vertex indices) and circularize it with frame closure (and ``caps``) into ``src.openings``."""
+    from ..openings import build_openings
+    if src.kind == "json":
+        raise CyclidicInputError(f"--openings applies to quad meshes, not to the net file {src.path}",
+                                 parameter="openings")
+    verts = None if isinstance(which, str) and which == "auto" else which
+    t1 = time.perf_counter()
+    with status("circularizing with openings and frame closure"):
+        res = build_openings(src.spec.mesh, verts, caps=None if caps == "none" else caps, tol=tol)
+    src.timings["openings"] = time.perf_counter() - t1
+    if not res.converged:
+        raise OpeningsBuildError(f"{src.path}: {res.message}", parameter="openings")
+    src.spec.mesh = res.net.mesh
+    src.spec.frame = res.net.frame
+    src.spec.creases = []
+    src.openings = res
+    src.notes["openings"] = {"caps": caps, "message": res.message}
+    return src
+
+
+def openings_report(net, res, caps: str):
+    """``(entry, fitted caps)``: the report's ``openings`` entry for the (possibly scaled) ``net``
+    built from ``res: OpeningsResult`` (per opening its sides, centre vertices, loop, the
+    frame-closure residual measured on ``net`` and the cap fitted to ``net``'s boundary arcs with
+    its gap, in ``net``'s units), and the fitted :class:`~cyclidic_cad.openings.Cap` list."""
+    from ..openings import closure_residuals, fit_cap
+    ops = res.openings.openings
+    kind = "sphere" if caps == "none" else caps
+    clos = closure_residuals(net, ops)
+    fitted = [fit_cap(net, o, kind) for o in ops]
+    opt = res.optimize
+    return {"count": len(ops), "caps": caps, "message": res.message,
+            "sides": [o.n_sides for o in ops], "centres": [o.centres.tolist() for o in ops],
+            "loops": [o.loop.tolist() for o in ops], "closure_residuals": clos.tolist(),
+            "max_closure_residual": float(clos.max()) if len(clos) else 0.0,
+            "cap_kind": kind, "cap_gaps": [c.gap for c in fitted],
+            "cap_radii": [c.radius for c in fitted], "cap_centres": [c.centre.tolist() for c in fitted],
+            "max_circularity_error": float(opt.max_residual),
+            "max_displacement_input_units": float(opt.max_displacement)}, fitted
 
 
 def _all_quads_obj(path) -> bool:
@@ -418,6 +475,11 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         report.update(src.notes)
     if src.design is not None:
         report["design_claims"] = src.design.claims
+    capping = None
+    if src.openings is not None:  # issue 11: closure and caps measured on the net as built (scaled)
+        entry, fitted = openings_report(net, src.openings, src.notes["openings"]["caps"])
+        report["openings"] = entry
+        capping = None if entry["caps"] == "none" else (src.openings.openings.openings, fitted)
     panels = opts.panels
     if panels is None:
         panels = (src.design.panels if src.design is not None else 2, None)
@@ -459,7 +521,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         needs_occ = any(f in fmts for f in ("step", "brep", "glb", "stl"))
         report["step_valid"] = None
         if needs_occ:
-            model = _occ_model(net, fab, name, T, report, progress_stream)
+            model = _occ_model(net, fab, name, T, report, progress_stream, capping)
             if "step" in fmts:
                 from ..occ import export_step
                 with T("step"), status("writing STEP", progress_stream):
@@ -664,13 +726,23 @@ def _staging(out_dir: str, name: str):
         raise
 
 
-def _occ_model(net, fab, name, T, report, stream):
+def _occ_model(net, fab, name, T, report, stream, capping=None):
     from ..occ import Group, Model, build_shell
     with T("shell"), status("building faces", stream):
         shell = build_shell(net)
     report["surface_valid"] = bool(shell.is_valid())
     report["crease_angles_occ_rad"] = [float(c.angle) for c in shell.crease_edges]
     groups = list(shell.groups())
+    if capping is not None:  # issue 11: cap faces sharing the openings' loop edges, group "caps"
+        from ..occ.caps import cap_shell
+        with T("caps"), status("capping the openings", stream):
+            try:
+                capped = cap_shell(shell, *capping)
+            except ValueError as err:  # a cap that misses its arcs: named, never put in silently
+                raise OpeningsBuildError(str(err), parameter="caps") from None
+        report["openings"]["capped_shell_valid"] = bool(capped.is_valid())
+        groups = list(capped.groups())
+    n_surface = len(groups)
     if fab is not None:
         from ..fabrication.model import COLORS
         from ..occ import solids as S
@@ -689,7 +761,7 @@ def _occ_model(net, fab, name, T, report, stream):
                     bar.advance()
                 groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names)))
         with T("solid_check"), Progress("checking", total, stream=stream) as bar:
-            for g in groups[len(shell.groups()):]:
+            for g in groups[n_surface:]:
                 for s in g.shapes:
                     invalid += not S.is_valid(s)
                     bar.advance()
