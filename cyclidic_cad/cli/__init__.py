@@ -132,6 +132,8 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--target", type=float, default=None, metavar="L",
                    help="edge length in IN's units (default: IN's mean edge length, or 1/20 of a CAD face's size)")
     r.add_argument("--face", default="0", help="which face of a CAD file: index or name (default: 0)")
+    r.add_argument("--boundary", choices=("inside", "cover"), default="inside",
+                   help="quads inside IN's outline, or covering it (overhanging by up to one quad)")
     r.add_argument("--report", default=None, metavar="R.json", help="also write the remesh report as JSON")
 
     f = sub.add_parser("freecad-install", help="install the FreeCAD workbench into FreeCAD's Mod folder",
@@ -151,6 +153,9 @@ def _remesh_args(p):
     p.add_argument("--target", type=float, default=None, metavar="L",
                    help="edge length for remeshing, in the input's units (default: the input's mean edge length)")
     p.add_argument("--face", default="0", help="which face of a CAD file: index or name (default: 0)")
+    p.add_argument("--boundary", choices=("inside", "cover"), default="inside",
+                   help="remeshing: quads inside the input's outline, or covering it (overhanging by up to one "
+                   "quad) (default: inside)")
 
 
 def _openings_args(p):
@@ -186,7 +191,7 @@ def _remesh_options(args):
     if t is not None and not (math.isfinite(t) and t > 0):
         raise CyclidicInputError(f"--target must be a positive length, got {t}", parameter="target")
     face = int(args.face) if str(args.face).lstrip("-").isdigit() else args.face
-    return RemeshOptions(getattr(args, "remesh", "auto"), t, face)
+    return RemeshOptions(getattr(args, "remesh", "auto"), t, face, getattr(args, "boundary", "inside"))
 
 
 def _remesh_summary(rep) -> str:
@@ -428,7 +433,7 @@ def cmd_remesh(args, out):
     if not os.path.exists(args.input):
         raise CyclidicInputError(f"{args.input}: no such file", parameter="IN")
     opts = _remesh_options(args)
-    src = load(args.input, remesh=RemeshOptions("always", opts.target, opts.face))
+    src = load(args.input, remesh=RemeshOptions("always", opts.target, opts.face, opts.boundary))
     r = src.remesh
     rep = src.notes["remeshed"]
     out.write(f"{args.input}: {'CAD face' if os.path.splitext(args.input)[1].lower() in CAD_EXTENSIONS else 'mesh'} "

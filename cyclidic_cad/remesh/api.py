@@ -72,7 +72,7 @@ class RemeshResult:
             "target_edge": pm.target,
             "faces": int(self.mesh.n_faces), "vertices": int(self.mesh.n_vertices),
             "lines": list(pm.lines),
-            "coverage": pm.coverage,
+            "coverage": pm.coverage, "boundary": pm.notes.get("boundary"), "overhang": pm.notes.get("overhang"),
             "edge_length_min": e[0], "edge_length_max": e[1],
             "max_corner_error_deg_before_circularize": pm.max_corner_error_deg,
             "max_corner_error_deg": float(np.degrees(np.abs(corner_angles(self.mesh.quads) - np.pi / 2)).max()),
@@ -114,7 +114,7 @@ def as_surface(source, *, tol: Tolerance = DEFAULT_TOLERANCE):
 
 
 def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance = DEFAULT_TOLERANCE,
-           closeness: float = 0.1, samples: int = 4) -> RemeshResult:
+           closeness: float = 0.1, samples: int = 4, boundary: str = "inside") -> RemeshResult:
     """Remesh ``source`` along its curvature lines into a cyclidic net.
 
     Parameters
@@ -132,6 +132,9 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
         Weight holding vertices to their places on the surface during circularization.
     samples:
         Samples per patch and direction for the deviation.
+    boundary:
+        ``"inside"`` (quads inside the input's outline) or ``"cover"`` (quads covering it,
+        overhanging by up to one quad): see :func:`~cyclidic_cad.remesh.mesher.principal_mesh`.
 
     Raises
     ------
@@ -145,7 +148,7 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
     surface, fitted = as_surface(source, tol=tol)
     T["fit"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    pm = principal_mesh(surface, target, counts, tol=tol)
+    pm = principal_mesh(surface, target, counts, tol=tol, boundary=boundary)
     T["principal_mesh"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     # As circular as the solver can make it (target 1e-3 tol.circularity): the frame carried around

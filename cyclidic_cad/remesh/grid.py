@@ -99,8 +99,9 @@ def crossings(lines_a, lines_b):
     return oa[A], ob[B], uv, sa.reshape(-1), sb.reshape(-1)
 
 
-def grid_faces(valid):
-    """Faces of the cells of a ``(p, q)`` vertex grid whose four corners are ``valid``, with the
+def grid_faces(valid, cell_ok=None):
+    """Faces of the cells of a ``(p, q)`` vertex grid whose four corners are ``valid`` (and, if
+    given, ``cell_ok: (p - 1, q - 1) bool``), with the
     faces that would make a vertex non-manifold (cells meeting only at a corner) and every
     component but the largest removed.  Returns ``(faces (m, 4) int, cells (m, 2) int)``, vertex
     index ``i * q + j``, corners in the order ``(i, j), (i+1, j), (i+1, j+1), (i, j+1)``."""
@@ -108,6 +109,8 @@ def grid_faces(valid):
     from scipy.sparse.csgraph import connected_components
     p, q = valid.shape
     cell = valid[:-1, :-1] & valid[1:, :-1] & valid[1:, 1:] & valid[:-1, 1:]
+    if cell_ok is not None:
+        cell &= cell_ok
     while True:
         # a vertex touched by two diagonal cells only (a checkerboard corner) is non-manifold
         c = np.pad(cell, 1)

@@ -163,7 +163,8 @@ def _assemble(lines0, lines1):
 
 
 def principal_mesh(surface, target: float | None = None, counts=None, *, tol: Tolerance = DEFAULT_TOLERANCE,
-                   step: float | None = None, spread: float = 1.6, max_lines: int = 2000) -> PrincipalMesh:
+                   step: float | None = None, spread: float = 1.6, max_lines: int = 2000,
+                   boundary: str = "inside") -> PrincipalMesh:
     """Remesh ``surface`` along its curvature lines.
 
     Parameters
@@ -181,8 +182,20 @@ def principal_mesh(surface, target: float | None = None, counts=None, *, tol: To
         a line is traced between them.
     max_lines:
         Limit on the number of lines per family (guards against runaway refinement).
+    boundary:
+        ``"inside"``: only quads inside the surface's outline (the outline is kept where it is a
+        curvature line, elsewhere the mesh ends in a staircase inside it); ``"cover"``: every quad
+        that reaches into the region, lines traced on over the outline where the parameter
+        rectangle goes on (a trimmed face, a fitted mesh), so that the net covers the input and
+        overhangs its outline by up to one quad (``notes["overhang"]``: the overhanging share of
+        the quads' area).
     """
-    scale_k = curvature_scale(surface)
+    if boundary not in ("inside", "cover"):
+        raise RemeshError(f"boundary must be 'inside' or 'cover', got {boundary!r}", parameter="boundary")
+    region_surface = surface
+    if boundary == "cover" and surface.outline is not None:
+        surface = surface.without_outline()
+    scale_k = curvature_scale(region_surface)
     diag = surface.scale
     probe_step = (target if target is not None else diag / 40) / 2
     c = _centre(surface, scale_k, tol, probe_step)
@@ -240,7 +253,15 @@ def principal_mesh(surface, target: float | None = None, counts=None, *, tol: To
             lines[fam].insert(i + 1, ln)
             inserted += 1
         grid, valid, ambiguous = _assemble(*lines)
-    faces, cells = grid_faces(valid)
+    cell_ok = None
+    if region_surface is not surface:
+        g = grid.reshape(-1, 2)
+        ins = np.zeros(len(g), dtype=bool)
+        ok = valid.reshape(-1)
+        ins[ok] = region_surface.inside(g[ok, 0], g[ok, 1])
+        ins = ins.reshape(valid.shape)
+        cell_ok = ins[:-1, :-1] | ins[1:, :-1] | ins[1:, 1:] | ins[:-1, 1:]
+    faces, cells = grid_faces(valid, cell_ok)
     if not len(faces):
         n_umb = sum(STOP_UMBILIC in ln.stops for fam in lines for ln in fam)
         longest = max(ln.length for fam in lines for ln in fam) / diag
@@ -274,14 +295,43 @@ def principal_mesh(surface, target: float | None = None, counts=None, *, tol: To
                          np.abs(np.einsum("ij,ij->i", e01, pf.d2[faces[:, 0]])), 0, 1)
     first = int(np.round(fam_of_01.mean()))
     dirs = np.stack([pf.d1, pf.d2] if first == 0 else [pf.d2, pf.d1], axis=1)
-    area = float(_quad_area(mesh.quads).sum())
-    region = surface.area()
+    coverage, overhang = _coverage(region_surface, uv, faces, _quad_area(mesh.quads))
     umb = [ln.uv[0] if ln.stops[0] == STOP_UMBILIC else ln.uv[-1]
            for fam in lines for ln in fam if STOP_UMBILIC in ln.stops]
     return PrincipalMesh(mesh, uv, pf.normal, dirs, cells, surface, float(min(spacing)),
-                         min(area / region, 1.0) if region > 0 else 0.0,
-                         np.array(umb).reshape(-1, 2), (len(lines[0]), len(lines[1])),
-                         {"inserted_lines": inserted, "ambiguous_crossings": ambiguous, "step": h})
+                         coverage, np.array(umb).reshape(-1, 2), (len(lines[0]), len(lines[1])),
+                         {"inserted_lines": inserted, "ambiguous_crossings": ambiguous, "step": h,
+                          "boundary": boundary, "overhang": overhang})
+
+
+def _coverage(surface, uv, faces, areas, n: int = 150):
+    """``(covered, overhang)``: the share of the region's area (midpoint rule on ``n x n``
+    parameter cells, weighted by ``|x_u x x_v|``) that lies in a face's parameter quad, and the
+    share of the faces' area ``areas: (m,)`` whose parameter centre is outside the region."""
+    from scipy.spatial import cKDTree
+    (u0, u1), (v0, v1) = surface.domain
+    du, dv = (u1 - u0) / n, (v1 - v0) / n
+    uc, vc = np.meshgrid(u0 + du * (np.arange(n) + 0.5), v0 + dv * (np.arange(n) + 0.5), indexing="ij")
+    uc, vc = uc.ravel(), vc.ravel()
+    ins = surface.inside(uc, vc)
+    p = np.stack([uc[ins], vc[ins]], -1)
+    if not len(p) or not len(faces):
+        return 0.0, 0.0
+    d = surface.derivatives(p[:, 0], p[:, 1])
+    w = np.linalg.norm(np.cross(d[:, 1], d[:, 2]), axis=1)
+    quads = uv[faces]                                          # (m, 4, 2)
+    centre = quads.mean(axis=1)
+    _, near = cKDTree(centre).query(p, k=min(8, len(faces)))
+    near = near.reshape(len(p), -1)
+    covered = np.zeros(len(p), dtype=bool)
+    for j in range(near.shape[1]):
+        a = quads[near[:, j]]
+        e = np.roll(a, -1, axis=1) - a
+        r = p[:, None, :] - a
+        cr = e[..., 0] * r[..., 1] - e[..., 1] * r[..., 0]
+        covered |= np.all(cr >= 0, axis=1) | np.all(cr <= 0, axis=1)
+    out = ~surface.inside(centre[:, 0], centre[:, 1])
+    return float(w[covered].sum() / w.sum()), float(areas[out].sum() / max(areas.sum(), 1e-300))
 
 
 def _quad_area(quads):

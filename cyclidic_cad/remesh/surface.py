@@ -103,6 +103,13 @@ class Surface:
             ok &= points_in_polygon(np.stack([u, v], -1), self.outline).reshape(u.shape)
         return ok
 
+    def without_outline(self) -> "Surface":
+        """The same surface on its whole parameter rectangle (a shallow copy)."""
+        import copy
+        other = copy.copy(self)
+        other.outline = None
+        return other
+
     def boundary(self) -> np.ndarray:
         """``(k, 2)``: the region's boundary polygon in the parameter plane."""
         if self.outline is not None:

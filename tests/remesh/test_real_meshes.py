@@ -66,3 +66,15 @@ def test_lines_stop_at_the_umbilics_of_an_elliptic_paraboloid():
     # ... and every line that stopped for an umbilic stopped next to one of the two
     assert np.minimum(np.hypot(x[:, 0] - 0.25, x[:, 1]), np.hypot(x[:, 0] + 0.25, x[:, 1])).max() < 0.05
     assert pm.coverage < 0.9           # the net leaves the umbilic regions out, and says so
+
+
+def test_cover_reaches_over_the_outline():
+    """``boundary="cover"``: quads reaching into the region are kept, so more of the mesh is
+    covered; the overhanging share is reported and is zero for ``"inside"``."""
+    m = read_mesh(os.path.join(DATA, "tubemesh.obj"))
+    inside = remesh(m, target=m.mean_edge_length)
+    cover = remesh(m, target=m.mean_edge_length, boundary="cover")
+    assert inside.principal.notes["overhang"] == 0.0
+    assert cover.principal.coverage > inside.principal.coverage + 0.1
+    assert 0 < cover.principal.notes["overhang"] < 0.3
+    assert cover.report()["singular_patches"] == 0
