@@ -455,11 +455,15 @@ def cmd_remesh(args, out):
 
 
 def _workbench_install_module():
+    """``workbench/install.py`` of this checkout (source tree, editable install) or the copy a
+    wheel ships as ``cyclidic_cad/_workbench/install.py`` (the ``package-dir`` map in pyproject)."""
     import importlib.util
-    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    path = os.path.join(here, "workbench", "install.py")
-    if not os.path.isfile(path):
-        raise RuntimeError(f"the FreeCAD workbench is not part of this installation (no {path})")
+    package = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    candidates = [os.path.join(os.path.dirname(package), "workbench", "install.py"),
+                  os.path.join(package, "_workbench", "install.py")]
+    path = next((p for p in candidates if os.path.isfile(p)), None)
+    if path is None:
+        raise RuntimeError(f"the FreeCAD workbench is not part of this installation (none of {candidates})")
     spec = importlib.util.spec_from_file_location("cyclidic_workbench_install", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
