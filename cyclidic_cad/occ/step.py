@@ -413,7 +413,7 @@ def check_step(path, expect_faces: int | None = None, groups=("surface",), unit:
         missing, unexpected = [], []
         if expect_names is not None:
             from OCP.StepBasic import StepBasic_Product
-            have = {p.Name().ToCString() for p in _typed(model, StepBasic_Product)}
+            have = {p.Name().ToCString() if p.Name() is not None else "" for p in _typed(model, StepBasic_Product)}
             want_names = {str(n) for n in expect_names}
             missing, unexpected = sorted(want_names - have), sorted(have - want_names)
         roots, children, _, _ = _product_tree(model)

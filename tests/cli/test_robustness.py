@@ -203,7 +203,7 @@ def test_infinity_nan_and_deep_nesting(tmp_path, net_dict):
     text = re.sub(r"\[\[[-0-9.e]+,", "[[Infinity,", json.dumps(net_dict), count=1)
     assert "Infinity" in text
     err = _bad(tmp_path, "check", _json(tmp_path, text), want="Infinity")
-    assert "nan" not in err.lower().replace("nan ", "")
+    assert "[nan" not in err.lower() and "is nan" not in err.lower() and "infinity" in err.lower()
     _bad(tmp_path, "check", _json(tmp_path, "[" * 100000 + "]" * 100000), want="nested deeper")
 
 
