@@ -4,12 +4,11 @@
   <description>Fabrication-aware architectural geometry: circular quad meshes, generalized cyclidic nets with creases as exact Dupin-cyclide NURBS, exact thick shells, planar panels, torsion-free beams and curved members.</description>
   <version>0.1.0</version>
   <date>2026-12-16</date>
-  <maintainer email="maintainers@cyclidic-cad.org">cyclidic_cad developers</maintainer>
+  <maintainer email="cyclidic-cad@example.invalid">cyclidic_cad developers</maintainer>
   <license file="LICENSE">Apache-2.0</license>
-  <url type="repository" branch="main">https://github.com/cyclidic-cad/cyclidic_cad</url>
-  <url type="bugtracker">https://github.com/cyclidic-cad/cyclidic_cad/issues</url>
-  <url type="readme">https://github.com/cyclidic-cad/cyclidic_cad/blob/main/README.md</url>
-  <url type="documentation">https://github.com/cyclidic-cad/cyclidic_cad/blob/main/docs/integrations.md</url>
+  <!-- placeholder: set to the real public repository (and branch) when the addon is published;
+       the Addon Manager needs a repository url with a branch, .invalid never resolves -->
+  <url type="repository" branch="main">https://example.invalid/cyclidic_cad.git</url>
   <icon>workbench/freecad/cyclidic_wb/resources/icons/CyclidicWorkbench.svg</icon>
   <freecadmin>0.20.0</freecadmin>
   <depend type="python">numpy</depend>

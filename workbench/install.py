@@ -28,13 +28,16 @@ __all__ = ["NAME", "install", "uninstall", "default_mod_dir", "core_dir"]
 NAME = "cyclidic_wb"
 HERE = os.path.dirname(os.path.abspath(__file__))
 _IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.pyo")
+# an installed wheel carries the workbench and the templates inside the core: not copied twice
+_IGNORE_CORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.pyo", "_workbench", "_templates")
 
 
 def core_dir() -> str:
-    """The ``cyclidic_cad`` package to install: this checkout's, else the importable one."""
-    local = os.path.join(os.path.dirname(HERE), "cyclidic_cad")
-    if os.path.isfile(os.path.join(local, "__init__.py")):
-        return local
+    """The ``cyclidic_cad`` package to install: this checkout's, the one this file ships in (a
+    wheel installs it as ``cyclidic_cad/_workbench/install.py``), else the importable one."""
+    for local in (os.path.join(os.path.dirname(HERE), "cyclidic_cad"), os.path.dirname(HERE)):
+        if os.path.basename(local) == "cyclidic_cad" and os.path.isfile(os.path.join(local, "__init__.py")):
+            return local
     import importlib.util
     spec = importlib.util.find_spec("cyclidic_cad")
     if spec is None or not spec.submodule_search_locations:
@@ -102,12 +105,12 @@ def _remove(path: str):
         shutil.rmtree(path)
 
 
-def _place(src: str, dst: str, link: bool):
+def _place(src: str, dst: str, link: bool, ignore=_IGNORE):
     _remove(dst)
     if link:
         os.symlink(src, dst, target_is_directory=os.path.isdir(src))
     elif os.path.isdir(src):
-        shutil.copytree(src, dst, ignore=_IGNORE)
+        shutil.copytree(src, dst, ignore=ignore)
     else:
         shutil.copy2(src, dst)
 
@@ -128,7 +131,7 @@ def install(mod_dir: str | None = None, link: bool = True) -> str:
         _place(os.path.join(HERE, "package.xml"), os.path.join(staging, "package.xml"), link)
         # freecad/ must stay a namespace package: no freecad/__init__.py of ours
         _place(os.path.join(HERE, "freecad", NAME), os.path.join(staging, "freecad", NAME), link)
-        _place(core_dir(), os.path.join(staging, "cyclidic_cad"), link)
+        _place(core_dir(), os.path.join(staging, "cyclidic_cad"), link, _IGNORE_CORE)
         old = target + ".old"
         _remove(old)
         if os.path.lexists(target):
