@@ -128,3 +128,72 @@ def cap_shell(netshape, openings, caps, continuity: bool = True) -> CappedShell:
     for F in cap_faces:
         B.Add(shell, F)
     return CappedShell(netshape, shell, cap_faces, cap_edges)
+
+
+def cap_panel_solid(shell, tol: float | None = None):
+    """The curved cap panel :class:`~cyclidic_cad.fabrication.caps.CapShell` as an OCCT solid:
+    two exact concentric ``Geom_SphericalSurface`` faces (the cap sphere offset by the panel
+    offsets) bounded by the exact boundary arcs scaled about the centre, and one ruled face per
+    arc joining its two copies (the radial cone over the arc, apex at the centre), sewn."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeSolid, BRepBuilderAPI_MakeWire, \
+        BRepBuilderAPI_Sewing
+    from OCP.BRepFill import BRepFill
+    from OCP.GC import GC_MakeArcOfCircle
+    from OCP.ShapeFix import ShapeFix_Solid
+    from OCP.TopoDS import TopoDS
+    c = np.asarray(shell.centre, dtype=float)
+    scale = float(np.abs(shell.arcs - c).max()) + shell.radius
+    tol = 1e-9 * scale if tol is None else float(tol)
+    pole = shell.arcs[:, 1].mean(axis=0) - c
+    pole /= np.linalg.norm(pole)
+    helper = np.array([1.0, 0, 0]) if abs(pole[0]) < 0.9 else np.array([0, 1.0, 0])
+    z = np.cross(pole, helper)
+    z /= np.linalg.norm(z)
+
+    def arc_edges(d):
+        out = []
+        for a, m, b in shell.arcs_at(d):
+            arc = GC_MakeArcOfCircle(gp_Pnt(*a), gp_Pnt(*m), gp_Pnt(*b)).Value()
+            out.append(BRepBuilderAPI_MakeEdge(arc).Edge())
+        return out
+
+    def sphere_face(edges, radius):
+        surf = Geom_SphericalSurface(gp_Ax3(gp_Pnt(*c), gp_Dir(*z), gp_Dir(*(-pole))), float(radius))
+        from OCP.BRepGProp import BRepGProp
+        from OCP.GProp import GProp_GProps
+        mw = BRepBuilderAPI_MakeWire()
+        for e in edges:
+            mw.Add(e)
+        best = None
+        for W in (mw.Wire(), TopoDS.Wire_s(mw.Wire().Reversed())):   # the cap is the smaller piece
+            F = BRepBuilderAPI_MakeFace(surf, W, True).Face()
+            fixe = ShapeFix_Edge()
+            for e in edges:
+                fixe.FixAddPCurve(e, F, False, tol)
+            sff = ShapeFix_Face(F)
+            sff.SetPrecision(tol)
+            sff.Perform()
+            F = sff.Face()
+            p = GProp_GProps()
+            BRepGProp.SurfaceProperties_s(F, p)
+            if p.Mass() > 0 and (best is None or p.Mass() < best[0]):   # negative: the face is turned over
+                best = (p.Mass(), F)
+        return best[1]
+
+    r_lo, r_hi = (shell.radius + shell.sign * shell.lower, shell.radius + shell.sign * shell.upper)
+    inner, outer = arc_edges(shell.lower), arc_edges(shell.upper)
+    sew = BRepBuilderAPI_Sewing(tol)
+    sew.Add(sphere_face(inner, r_lo))
+    sew.Add(sphere_face(outer, r_hi))
+    for a, b in zip(inner, outer):
+        sew.Add(BRepFill.Face_s(a, b))
+    sew.Perform()
+    sh = TopoDS.Shell_s(sew.SewedShape())
+    solid = BRepBuilderAPI_MakeSolid(sh).Solid()
+    fix = ShapeFix_Solid(solid)
+    fix.SetPrecision(tol)
+    fix.Perform()
+    from OCP.BRepLib import BRepLib as _BL
+    out = TopoDS.Solid_s(fix.Solid()) if fix.Solid().ShapeType().name == "TopAbs_SOLID" else solid
+    _BL.OrientClosedSolid_s(out)
+    return out

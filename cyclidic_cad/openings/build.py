@@ -20,6 +20,7 @@ from ..optimize import circularize
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
 from .caps import CAP_KINDS, CapConstraint, fit_cap
 from .holonomy import HolonomyConstraint, loop_factors
+from .strips import StripClosureConstraint, closed_strips, strip_parameter_closure
 from .topology import OpeningSet, make_openings
 
 __all__ = ["OpeningsResult", "build_openings", "closure_residuals", "seed_frame"]
@@ -44,6 +45,10 @@ class OpeningsResult:
     caps: list[Cap]
         Per opening (with ``caps=``), the sphere or plane closing it and its gap.
     message: str
+    strips: (s,) float
+        Per closed strip of the opened mesh (:func:`~cyclidic_cad.openings.strips.closed_strips`),
+        the panel parameter ``1/2`` carried once round minus ``1/2``, measured on the net (0: a
+        panel layout with several panels across the strip is watertight).
     """
 
     net: CyclidicNet | None
@@ -52,6 +57,7 @@ class OpeningsResult:
     closure: np.ndarray
     caps: list = field(default_factory=list)
     message: str = ""
+    strips: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def converged(self) -> bool:
@@ -77,8 +83,23 @@ def closure_residuals(net: CyclidicNet, openings) -> np.ndarray:
     return out
 
 
+def strip_closures(net: CyclidicNet, strips) -> np.ndarray:
+    """``(s,)``: :func:`~cyclidic_cad.openings.strips.strip_parameter_closure` of each closed strip
+    ``(faces, sides)`` measured with ``net``'s own frames."""
+    out = np.empty(len(strips))
+    adj_f = net.mesh.faces
+    for i, (fs, ss) in enumerate(strips):
+        nxt = np.roll(fs, -1)
+        a = adj_f[fs, ss]
+        nsd = (np.argmax(adj_f[nxt] == a[:, None], axis=1) - 1) % 4
+        fr = net.frames[fs]
+        out[i] = strip_parameter_closure(net.mesh.quads[fs], fr[:, :, 0], fr[:, :, 1], ss, nsd)
+    return out
+
+
 def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Tolerance = DEFAULT_TOLERANCE,
-                   closure_target: float | None = None, max_iter: int = 300, **optimize_kwargs) -> OpeningsResult:
+                   closure_target: float | None = None, max_iter: int = 300, strip_closure: bool = True,
+                   **optimize_kwargs) -> OpeningsResult:
     """Open the mesh around its irregular vertices and build one cyclidic net on it.
 
     Parameters
@@ -96,6 +117,10 @@ def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Toleran
         their gap reported.
     tol:
         The library tolerance; the closure target defaults to ``0.1 * tol.frame`` (1e-10).
+    strip_closure:
+        Also require the panel parameters carried round every closed strip of the opened mesh to
+        come back (:mod:`cyclidic_cad.openings.strips`, target ``0.01 * tol.circularity``), so that
+        a panel layout with several panels across such a strip exists.
     optimize_kwargs:
         Passed to :func:`cyclidic_cad.optimize.circularize` (``closeness``, ``fairness``,
         ``boundary``, ``fixed``, ...).
@@ -112,6 +137,8 @@ def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Toleran
     if caps is not None:
         extra += [CapConstraint(opened, o, seed_face, F, kind=caps, target=0.01 * tol.circularity)
                   for o in ops.openings]
+    strips = closed_strips(opened) if (strip_closure and ops.openings) else []
+    extra += [StripClosureConstraint(opened, fs, ss, seed_face, F, target=0.01 * tol.circularity) for fs, ss in strips]
     res = circularize(opened, tol=tol, extra=extra, max_iter=max_iter, **optimize_kwargs)
     if not res.converged:
         return OpeningsResult(None, ops, res, np.full(len(ops.openings), np.nan), [],
@@ -123,6 +150,7 @@ def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Toleran
         return OpeningsResult(None, ops, res, np.full(len(ops.openings), np.nan), [],
                               f"openings: the circularized mesh gives no net ({err.where}): {err}")
     clos = closure_residuals(net, ops.openings)
+    sclos = strip_closures(net, strips)
     kind = caps or "sphere"
     capl = [fit_cap(net, o, kind) for o in ops.openings]
     parts = [f"{len(ops.openings)} openings ("
@@ -130,8 +158,10 @@ def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Toleran
              f"max closure residual {clos.max() if len(clos) else 0.0:.2e}",
              f"max circularity {res.max_residual:.2e}",
              f"max displacement {res.max_displacement:.3g}"]
+    if strips:
+        parts.append(f"{len(strips)} closed strips, parameter closure {np.abs(sclos).max():.2e}")
     if capl:
         worst = int(np.argmax([c.gap for c in capl]))
         parts.append(f"{kind} caps, largest gap {capl[worst].gap:.2e} (opening at vertex "
                      f"{int(ops.openings[worst].centres[0])})")
-    return OpeningsResult(net, ops, res, clos, capl, "openings: " + "; ".join(parts))
+    return OpeningsResult(net, ops, res, clos, capl, "openings: " + "; ".join(parts), sclos)
