@@ -341,6 +341,11 @@ def cmd_check(args, out):
             out.write(f"  {_openings_advice(mesh, d.irregular)}\n")
         if openings is not None:  # issue 11: open, close the frame around each opening, cap
             _check_openings(src, openings, args.caps, out, tol)
+        elif not d.ok and bool(np.all(circ <= tol.circularity)) and not (
+                len(d.folded) or len(d.irregular) or (d.singular is not None and len(d.singular))):
+            # circular already: the polylines' angle to the principal directions is advice, the net
+            # below (the one build makes) decides
+            out.write("  the mesh is circular: the net below decides whether it builds\n")
         elif not d.ok:
             where = {}
             if len(d.irregular):
