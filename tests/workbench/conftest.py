@@ -85,3 +85,19 @@ def freecad(tmp_path_factory, installer):
         f"FreeCAD ignored FREECAD_USER_HOME (Mod folder {mod_dir}); refusing to install into the real user folder"
     runner.installed = installer.install(mod_dir=mod_dir, link=True)
     return runner
+
+
+@pytest.fixture
+def fresh_freecad(tmp_path):
+    """``make()`` -> a runner with a new, empty FreeCAD user folder (nothing installed), for
+    tests that install the workbench their own way (a wheel, a git clone)."""
+    if FREECADCMD is None:
+        pytest.skip("freecadcmd is not installed")
+
+    def make(name="fresh"):
+        home = tmp_path / f"{name}_home"
+        work = tmp_path / f"{name}_work"
+        home.mkdir()
+        work.mkdir()
+        return FreeCADRunner(str(home), str(work))
+    return make
