@@ -8,13 +8,10 @@ pytestmark = pytest.mark.skipif(importlib.util.find_spec("OCP") is None, reason=
 
 
 @pytest.fixture(scope="module")
-def capped():
+def capped(dome_sphere):
     from cyclidic_cad.occ import build_shell
     from cyclidic_cad.occ.caps import cap_shell
-    from cyclidic_cad.openings import build_openings
-    from cyclidic_cad.openings.testmeshes import cube_sphere_dome
-    r = build_openings(cube_sphere_dome(4), caps="sphere")
-    assert r.converged, r.message
+    r = dome_sphere
     ns = build_shell(r.net)
     return r, ns, cap_shell(ns, r.openings.openings, r.caps)
 
@@ -64,12 +61,10 @@ def test_step_has_caps_group(capped, tmp_path):
     assert len(back.groups["caps"]) == 4
 
 
-def test_cap_with_gap_is_refused():
+def test_cap_with_gap_is_refused(dome_open):
     from cyclidic_cad.occ import build_shell
     from cyclidic_cad.occ.caps import cap_shell
-    from cyclidic_cad.openings import build_openings
-    from cyclidic_cad.openings.testmeshes import cube_sphere_dome
-    r = build_openings(cube_sphere_dome(4))          # caps only fitted: they miss the arcs
+    r = dome_open                                    # caps only fitted: they miss the arcs
     assert min(c.gap for c in r.caps) > 1e-6
     with pytest.raises(ValueError, match="misses its boundary arcs"):
         cap_shell(build_shell(r.net), r.openings.openings, r.caps)
