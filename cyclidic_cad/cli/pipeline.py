@@ -744,6 +744,13 @@ def _occ_model(net, fab, name, T, report, stream, capping=None):
                 raise OpeningsBuildError(str(err), parameter="caps") from None
         report["openings"]["capped_shell_valid"] = bool(capped.is_valid())
         groups = list(capped.groups())
+        if fab is not None and fab.panels is not None:  # planar cap panels (cyclidic_cad.fabrication.caps)
+            from ..fabrication.caps import cap_parts
+            from ..occ import solids as S
+            cp = cap_parts(fab, *capping)
+            shapes = [S.planar_solid(cp.panels, i) for i in range(len(cp.panels))]
+            report["openings"]["cap_panels"] = {**cp.report(), "invalid": sum(not S.is_valid(x) for x in shapes)}
+            groups.append(Group("cap_panels", shapes, color=(0.60, 0.78, 0.92), names=list(cp.panels.names)))
     n_surface = len(groups)
     if fab is not None:
         from ..fabrication.model import COLORS
