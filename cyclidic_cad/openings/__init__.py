@@ -11,11 +11,13 @@ opening); and closes each opening by a sphere or a plane containing its boundary
 
 Pure numpy/scipy.  See ``docs/openings.md``.
 """
-from .build import OpeningsResult, build_openings, closure_residuals, seed_frame
+from .build import OpeningsResult, build_openings, closure_residuals, seed_frame, strip_closures
 from .caps import CAP_KINDS, Cap, CapConstraint, fit_cap, loop_sides
 from .holonomy import Crossings, HolonomyConstraint, loop_factors, rotation_angle_axis, seed_path
+from .strips import StripClosureConstraint, closed_strips, strip_parameter_closure
 from .topology import Opening, OpeningError, OpeningSet, irregular_advice, make_openings
 
 __all__ = ["build_openings", "OpeningsResult", "closure_residuals", "seed_frame", "make_openings", "Opening",
            "OpeningSet", "OpeningError", "irregular_advice", "HolonomyConstraint", "Crossings", "loop_factors", "seed_path",
-           "rotation_angle_axis", "Cap", "CapConstraint", "fit_cap", "loop_sides", "CAP_KINDS"]
+           "rotation_angle_axis", "Cap", "CapConstraint", "fit_cap", "loop_sides", "CAP_KINDS", "closed_strips",
+           "StripClosureConstraint", "strip_parameter_closure", "strip_closures"]
