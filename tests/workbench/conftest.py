@@ -53,6 +53,7 @@ class FreeCADRunner:
             res = json.load(f)
         if res.get("error"):
             pytest.fail(f"{what} failed inside FreeCAD:\n{res['error']}\n--- stderr\n{proc.stderr[-2000:]}")
+        res["_console"] = proc.stdout[-50000:] + proc.stderr[-50000:]  # FreeCAD's console (report view) text
         return res
 
     def run(self, script, timeout=600, **params):

@@ -70,6 +70,8 @@ def test_crease_edges_are_named_on_the_object(creases):
 
 
 def test_crease_stopping_inside_is_reported(creases):
+    assert creases["bad_refused"] and "stops at interior vertex" in creases["bad_refused"]
+    assert creases["bad_stored"] == []
     assert "Invalid" in creases["bad_state"]
     assert "stops at interior vertex" in creases["bad_status"]
 

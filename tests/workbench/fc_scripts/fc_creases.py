@@ -62,7 +62,15 @@ def main(p):
     res["signed"] = signed_crease_angles(net, mesh, polys)
     # a crease that stops inside the surface is refused, naming the vertex
     bad = make.make_net(tor, name="BadNet")
-    make.add_crease(bad, [polys[0][0]], 10.0, extend=False)
+    try:
+        make.add_crease(bad, [polys[0][0]], 10.0, extend=False)
+        res["bad_refused"] = None
+    except ValueError as exc:  # CreaseError, a CyclidicInputError: nothing stored
+        res["bad_refused"] = str(exc)
+    res["bad_stored"] = list(bad.CreaseEdges)
+    # typed into the property editor instead: the recompute fails and Status names the vertex
+    a, b = polys[0][0]
+    bad.CreaseEdges, bad.CreaseAngles = [f"{a}-{b}"], [10.0]
     doc.recompute()
     res["bad_state"] = list(bad.State)
     res["bad_status"] = bad.Status

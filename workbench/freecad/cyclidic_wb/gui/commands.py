@@ -102,9 +102,13 @@ class _Command:
 
     def Activated(self):
         doc = FreeCAD.ActiveDocument
+        from cyclidic_cad import CyclidicInputError
         doc.openTransaction(self.MENU)
         try:
             self.run(doc)
+        except CyclidicInputError as exc:  # the user's input: its reason, no traceback, nothing stored
+            FreeCAD.Console.PrintError(f"{self.MENU}: refused: {exc}\n")
+            doc.abortTransaction()
         except Exception as exc:  # noqa: BLE001 - report, keep the GUI alive
             FreeCAD.Console.PrintError(f"{self.MENU}: {exc}\n")
             doc.abortTransaction()

@@ -52,6 +52,9 @@ class CyclidicNetFeature(Proxy):
                      "One entry per crease polyline: vertex pairs 'a-b b-c ...'")
         add_property(obj, "App::PropertyFloatList", "CreaseAngles", "Creases",
                      "Crease angle of each polyline (degrees, positive = ridge)")
+        add_property(obj, "App::PropertyIntegerList", "CreaseGrid", "Creases",
+                     "Vertex rows and columns of the grid mesh that CreaseEdges numbers refer to (kept up to date: "
+                     "creases are renumbered when the grid changes)", mode=2)
         add_property(obj, "App::PropertyBool", "FairTangent", "Fair",
                      "Fair also the tangent's rotation (3 angles instead of the paper's 2)", True)
         for name, doc in [("FairnessEnergy", "Sum over edges of the integral of curvature squared (1/mm)"),
@@ -78,16 +81,109 @@ class CyclidicNetFeature(Proxy):
                               parameter="CreaseAngles")
         return [Crease(parse_edges(t), math.radians(a)) for t, a in zip(texts, angles)]
 
+    @staticmethod
+    def stale_frame(obj, mesh):
+        """Why the stored angle frame no longer fits ``mesh`` (its face or vertex numbering
+        changed since Fair or since the frame was taken from a file), or None if it fits."""
+        if obj.FrameMode != "Angles":
+            return None
+        face, vertex = int(obj.FrameFace), int(obj.FrameVertex)
+        if not 0 <= face < mesh.n_faces:
+            return f"frame face {face} is not a face of the mesh (0..{mesh.n_faces - 1})"
+        if vertex >= 0 and vertex not in mesh.faces[face]:
+            return f"frame vertex {vertex} is not a corner of face {face} {mesh.faces[face].tolist()}"
+        return None
+
     def frame(self, obj, mesh):
+        """The frame of the properties; a stored angle frame that no longer fits the mesh
+        (:meth:`stale_frame`) gives the mesh's own frame (:meth:`own_frame`) instead."""
         from cyclidic_cad import Frame, natural_frame
         if obj.FrameMode == "Natural":
-            return natural_frame(mesh, int(obj.FrameFace))
+            return natural_frame(mesh, min(max(int(obj.FrameFace), 0), mesh.n_faces - 1))
+        if self.stale_frame(obj, mesh) is not None:
+            return self.own_frame(obj, mesh)[0]
         face = int(obj.FrameFace)
         vertex = int(obj.FrameVertex)
         if vertex < 0:
-            vertex = int(mesh.faces[face, 0]) if 0 <= face < mesh.n_faces else 0
+            vertex = int(mesh.faces[face, 0])
         r = math.radians
         return Frame.from_angles(face, vertex, r(obj.Theta.Value), r(obj.Lambda.Value), r(obj.Psi.Value), mesh=mesh)
+
+    def own_frame(self, obj, mesh):
+        """``(frame, kind)``: the frame the mesh object hands over (a JSON file's, the one fitted
+        to a remeshed face) if it fits ``mesh``, else the natural frame."""
+        from cyclidic_cad import natural_frame
+        spec_of = getattr(getattr(obj.Mesh, "Proxy", None), "file_spec", None)
+        if spec_of is not None:
+            try:
+                spec = spec_of(obj.Mesh)
+            except Exception:  # noqa: BLE001 - the mesh object reports its own errors
+                spec = None
+            if (spec is not None and spec.frame is not None and spec.mesh.n_faces == mesh.n_faces
+                    and spec.frame.face < mesh.n_faces and spec.frame.vertex in mesh.faces[spec.frame.face]):
+                return spec.frame, "mesh"
+        return natural_frame(mesh, 0), "natural"
+
+    def renumber_creases(self, obj, mesh):
+        """Keep ``CreaseEdges`` on the same grid lines when a grid mesh's vertex numbering
+        changes (``NV`` of a primitive): each polyline's first edge is moved to the same grid
+        position (row, column) and grown straight to the boundary again.  A polyline whose grid
+        line no longer exists is dropped; both are reported.  Returns True if anything changed."""
+        from ..creases import format_edges, parse_edges, straight_polyline
+        shape = _grid_vertices(mesh)
+        old = [int(x) for x in obj.CreaseGrid]
+        if shape is None or old == shape:
+            return False
+        texts, angles = list(obj.CreaseEdges), list(obj.CreaseAngles)
+        if len(old) != 2 or not texts or len(texts) != len(angles):
+            obj.CreaseGrid = shape  # nothing to renumber: record the grid the numbers refer to
+            return False
+        (ro, co), (rn, cn) = old, shape
+        kept_t, kept_a, dropped = [], [], []
+        for text, ang in zip(texts, angles):
+            try:
+                (a, b) = parse_edges(text)[0]
+            except (ValueError, IndexError):
+                dropped.append(text)
+                continue
+            (ia, ja), (ib, jb) = divmod(a, co), divmod(b, co)
+            if max(ia, ib) >= rn or max(ja, jb) >= cn:
+                dropped.append(text)
+                continue
+            try:
+                kept_t.append(format_edges(straight_polyline(mesh, ia * cn + ja, ib * cn + jb)))
+                kept_a.append(ang)
+            except ValueError:  # MeshError: no such edge in the new grid
+                dropped.append(text)
+        obj.CreaseEdges, obj.CreaseAngles, obj.CreaseGrid = kept_t, kept_a, shape
+        msg = (f"{obj.Label}: the mesh's grid changed from {ro} x {co} to {rn} x {cn} vertices: "
+               f"{len(kept_t)} crease polyline(s) renumbered onto the same grid lines")
+        if dropped:
+            msg += f", {len(dropped)} dropped (their grid line is gone: {'; '.join(dropped)})"
+        FreeCAD.Console.PrintWarning(msg + "\n")
+        return True
+
+    def reset_stale_frame(self, obj, mesh):
+        """When the mesh's numbering changed under a stored angle frame (e.g. NV changed after
+        Fair), store the mesh's own frame instead (:meth:`own_frame`: the file's or fitted frame
+        as angles, else ``FrameMode = Natural``) and say so in the report view.  Returns True
+        if the frame was reset."""
+        why = self.stale_frame(obj, mesh)
+        if why is None:
+            return False
+        frame, kind = self.own_frame(obj, mesh)
+        if kind == "mesh":
+            th, la, ps = frame_angles(mesh, frame)
+            obj.FrameFace, obj.FrameVertex = int(frame.face), int(frame.vertex)
+            obj.Theta, obj.Lambda, obj.Psi = math.degrees(th), math.degrees(la), math.degrees(ps)
+            what = f"the frame of {obj.Mesh.Label} is used again"
+        else:
+            obj.FrameMode = "Natural"
+            obj.FrameFace, obj.FrameVertex = 0, -1
+            what = "FrameMode reset to Natural"
+        FreeCAD.Console.PrintWarning(f"{obj.Label}: the stored frame no longer fits the mesh ({why}; the mesh's "
+                                     f"numbering changed): {what}; run Fair again for the fairest frame\n")
+        return True
 
     def quad_mesh(self, obj):
         return mesh_of(obj.Mesh)
@@ -103,6 +199,9 @@ class CyclidicNetFeature(Proxy):
         from .. import shapes
         from cyclidic_cad.fairness import FairnessEnergy
         try:
+            mesh = self.quad_mesh(obj)
+            self.renumber_creases(obj, mesh)
+            self.reset_stale_frame(obj, mesh)
             net = self.cyclidic_net(obj)
             ps = net.patches
             shell, faces, edges = shapes.net_shell(net)
@@ -153,19 +252,55 @@ class CyclidicNetFeature(Proxy):
         obj.Theta, obj.Lambda, obj.Psi = math.degrees(th), math.degrees(la), math.degrees(ps)
         return res
 
+    def check_creases(self, obj, texts, angles_deg):
+        """Raise the core's :class:`~cyclidic_cad.CyclidicInputError` (naming the edge, vertex
+        or crease) if crease properties ``texts``/``angles_deg`` do not give a valid net on the
+        current mesh and frame; nothing is stored."""
+        from cyclidic_cad import Crease, CreaseError, CyclidicNet
+        from ..creases import parse_edges
+        if len(texts) != len(angles_deg):
+            raise CreaseError(f"{len(texts)} crease polylines but {len(angles_deg)} crease angles",
+                              parameter="CreaseAngles")
+        creases = []
+        for i, (text, a) in enumerate(zip(texts, angles_deg)):
+            try:
+                pairs = parse_edges(text)
+            except ValueError as exc:
+                raise CreaseError(f"crease {i}: {exc}", parameter="CreaseEdges") from None
+            if not math.isfinite(float(a)) or abs(float(a)) >= 180.0:
+                raise CreaseError(f"crease {i}: angle {a} deg must lie strictly between -180 and 180",
+                                  parameter="CreaseAngles")
+            creases.append(Crease(pairs, math.radians(float(a))))
+        mesh = self.quad_mesh(obj)
+        CyclidicNet(mesh, self.frame(obj, mesh), creases).patches  # noqa: B018 - builds and checks
+
     def add_crease(self, obj, pairs, angle_deg: float, extend: bool = True):
         """Add crease polylines through mesh edges ``pairs`` (grown straight to the boundary
-        when ``extend``) with one angle (degrees)."""
+        when ``extend``) with one angle (degrees).  The new creases are checked first
+        (:meth:`check_creases`): a crease that breaks the net raises the core's
+        :class:`~cyclidic_cad.CyclidicInputError` and the properties stay as they were."""
         from ..creases import format_edges, polylines_through
         mesh = self.quad_mesh(obj)
-        polys = polylines_through(mesh, pairs) if extend else [list(pairs)]
+        polys = polylines_through(mesh, pairs) if extend else [list(pairs)]  # MeshError: not an edge
         edges, angles = list(obj.CreaseEdges), list(obj.CreaseAngles)
         for p in polys:
             edges.append(format_edges(p))
             angles.append(float(angle_deg))
+        self.check_creases(obj, edges, angles)
         obj.CreaseEdges = edges
         obj.CreaseAngles = angles
+        grid = _grid_vertices(mesh)
+        if grid is not None:
+            obj.CreaseGrid = grid
         return polys
+
+
+def _grid_vertices(mesh):
+    """``[rows, cols]`` of vertices of a grid mesh (vertex (i, j) = i * cols + j), else None."""
+    g = getattr(mesh, "grid", None)
+    if g is None:
+        return None
+    return [int(g.rows) + (0 if g.closed_u else 1), int(g.cols) + (0 if g.closed_v else 1)]
 
 
 def closed_solid(shell):
