@@ -2,9 +2,11 @@
 
 A small software renderer (numpy + Pillow, no display, no OpenGL): orthographic view from an
 azimuth/elevation, flat Lambert shading with two lights, two-sided colours (front and back faces
-of an open shell differ), the painter's algorithm for the quads, a z-buffer of the same quads
-to hide the parts of lines (creases, members, beams) that lie behind the surface, supersampled
-then downscaled for smooth edges.
+of an open shell differ), the quads rasterised with a depth buffer (vectorised over the pixels of
+batches of triangles: no painter's-order artefacts on long or overlapping quads), lines sampled
+at sub-pixel spacing and hidden where they lie behind the surface (creases, members, beams),
+supersampled then downscaled for smooth edges.  About 0.7 s of CPU for the picture of a
+1,500-patch model (54,000 surface cells, 12,000 beams, 3,000 members) at 960 x 640.
 
 Pillow is imported only when a picture is made (it is not a dependency of the core).
 
@@ -76,9 +78,110 @@ class Scene:
         allp = allp[np.all(np.isfinite(allp), axis=1)]
         return allp.min(axis=0), allp.max(axis=0)
 
+    def _camera(self, W, H, azimuth, elevation, margin):
+        """``(project, view, up, right, diag)``: the orthographic camera fitting the scene into
+        ``W x H`` pixels; ``project(p (..., 3))`` -> ``(x, y, depth)`` (depth: larger = farther)."""
+        az, el = math.radians(azimuth), math.radians(elevation)
+        # camera looks along -view; view points from the scene towards the eye
+        view = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+        right = np.array([-math.sin(az), math.cos(az), 0.0])
+        up = np.cross(view, right)
+        lo, hi = self.bounds()
+        centre = 0.5 * (lo + hi)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        sx = (corners - centre) @ right
+        sy = (corners - centre) @ up
+        px = max(max(sx.max() - sx.min(), 1e-300) / (W * (1 - 2 * margin)),
+                 max(sy.max() - sy.min(), 1e-300) / (H * (1 - 2 * margin)))
+        ox = 0.5 * (sx.max() + sx.min())
+        oy = 0.5 * (sy.max() + sy.min())
+        diag = float(np.linalg.norm(hi - lo)) or 1.0
+
+        def project(p):
+            d = p - centre
+            return (d @ right - ox) / px + W / 2, H / 2 - (d @ up - oy) / px, -(d @ view)
+        return project, view, up, right, diag
+
+    @staticmethod
+    def _lights(view, up, right):
+        return [(unit3(0.4 * view + 0.6 * up + 0.3 * right), 0.62), (unit3(np.array([0.3, -0.5, 0.8])), 0.28)]
+
+    def _shade(self, g, q, view, lights):
+        """``(k, 3)`` uint8 colours of quad group ``g``: two-sided flat Lambert shading."""
+        front, back, _, _ = self.quad_style[g]
+        n = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])
+        nn = np.linalg.norm(n, axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            n = np.where(nn > 0, n / np.where(nn > 0, nn, 1), 0)
+        n = np.nan_to_num(n)
+        facing = n @ view  # > 0: front side seen
+        ns = np.where(facing[:, None] >= 0, n, -n)
+        lam = np.clip(0.22 + sum(w * np.clip(ns @ l, 0, 1) for l, w in lights), 0, 1.15)
+        fb = np.broadcast_to(np.asarray(front, dtype=float), (len(q), 3))
+        bb = np.broadcast_to(np.asarray(back, dtype=float), (len(q), 3))
+        base = np.where((facing >= 0)[:, None], fb, bb)
+        return np.clip(base * lam[:, None], 0, 255).astype(np.uint8)
+
     def image(self, size=(960, 640), azimuth: float = -55.0, elevation: float = 28.0, supersample: int = 2,
-              background=COLOURS["background"], margin: float = 0.06):
-        """Render to a ``PIL.Image`` (RGB)."""
+              background=COLOURS["background"], margin: float = 0.06, method: str = "zbuffer"):
+        """Render to a ``PIL.Image`` (RGB).
+
+        ``method="zbuffer"`` (default): every quad split into two triangles and rasterised with a
+        depth buffer (pixel centres inside the triangle by barycentric coordinates, vectorised
+        over the pixels of batches of triangles of similar size), so that overlapping and long
+        quads are hidden exactly; lines are sampled at sub-pixel spacing, each sample kept
+        where it is not behind the surface, and stamped with the line's width.  ``"painter"``:
+        the previous renderer (PIL polygons sorted by mean depth), kept for comparison."""
+        if method == "painter":
+            return self._image_painter(size, azimuth, elevation, supersample, background, margin)
+        if method != "zbuffer":
+            raise ValueError(f"method must be 'zbuffer' or 'painter', got {method!r}")
+        from PIL import Image
+
+        W, H = int(size[0]) * supersample, int(size[1]) * supersample
+        project, view, up, right, diag = self._camera(W, H, azimuth, elevation, margin)
+        lights = self._lights(view, up, right)
+        zbuf = np.full(H * W, np.inf)
+        ids = np.full(H * W, -1, dtype=np.int64)
+        cols, tris, tri_ids, offset = [], [], [], 0
+        for g, q in enumerate(self.quads):
+            x, y, z = project(q)
+            P = np.stack([x, y, z], axis=-1)  # (k, 4, 3)
+            cols.append(self._shade(g, q, view, lights))
+            k = np.arange(offset, offset + len(q))
+            tris += [P[:, [0, 1, 2]], P[:, [0, 2, 3]]]
+            tri_ids += [k, k]
+            offset += len(q)
+        if tris:
+            _rasterise(np.concatenate(tris), np.concatenate(tri_ids), W, H, zbuf, ids)
+        colours = np.concatenate(cols) if cols else np.zeros((0, 3), np.uint8)
+        img = np.empty((H * W, 3), dtype=np.uint8)
+        img[:] = np.asarray(background, dtype=np.uint8)
+        hit = ids >= 0
+        img[hit] = colours[ids[hit]]
+        sizes = [np.linalg.norm(q[:, 2] - q[:, 0], axis=1) for q in self.quads]
+        qsize = float(np.median(np.concatenate(sizes))) if sizes else 0.0
+        eps0 = 2e-3 * diag + 0.05 * qsize
+        strokes = []
+        for g, q in enumerate(self.quads):  # outlines: the quads' sides, hidden like the lines
+            outline, width = self.quad_style[g][2], self.quad_style[g][3]
+            if outline is not None:
+                segs = np.stack([q, np.roll(q, -1, axis=1)], axis=2).reshape(-1, 2, 3)
+                strokes.append((segs, outline, width, 0.0))
+        strokes += [(s, *st) for s, st in zip(self.lines, self.line_style)]
+        for seg, colour, width, slack in strokes:
+            w = max(1, int(round(width * supersample)))
+            x, y, z = project(seg)
+            pix = _stroke(np.stack([x, y, z], axis=-1), np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1), w, W, H,
+                          zbuf, eps0, slack)
+            img[pix] = np.asarray(colour, dtype=np.uint8)
+        out = Image.fromarray(img.reshape(H, W, 3), "RGB")
+        if supersample > 1:
+            out = out.resize((int(size[0]), int(size[1])), Image.LANCZOS)
+        return out
+
+    def _image_painter(self, size, azimuth, elevation, supersample, background, margin):
+        """The previous renderer (painter's algorithm over PIL polygons; for comparison)."""
         from PIL import Image, ImageDraw
 
         W, H = int(size[0]) * supersample, int(size[1]) * supersample
@@ -181,6 +284,119 @@ class Scene:
         return str(path)
 
 
+#: triangles whose pixel bounding box is larger than this (in pixels, either way) are drawn one
+#: by one; smaller ones in batches of one box size (a power of two)
+_BATCH_BOX = 64
+#: candidate pixels per batch (memory: ~60 bytes each)
+_BATCH_PIXELS = 1 << 21
+
+
+def _tri_coefficients(tris):
+    """Affine coefficients ``(l1, l2, z) = a X + b Y + c`` of barycentric coordinates and depth
+    over the screen, per triangle ``tris: (n, 3, 3)`` (x, y, depth); ``ok``: not degenerate."""
+    a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
+    det = (b[:, 1] - c[:, 1]) * (a[:, 0] - c[:, 0]) + (c[:, 0] - b[:, 0]) * (a[:, 1] - c[:, 1])
+    ok = np.abs(det) > 1e-12
+    d = np.where(ok, det, 1.0)
+    a1, b1 = (b[:, 1] - c[:, 1]) / d, (c[:, 0] - b[:, 0]) / d
+    a2, b2 = (c[:, 1] - a[:, 1]) / d, (a[:, 0] - c[:, 0]) / d
+    c1 = -(a1 * c[:, 0] + b1 * c[:, 1])
+    c2 = -(a2 * c[:, 0] + b2 * c[:, 1])
+    # z = l1 az + l2 bz + (1 - l1 - l2) cz
+    za, zb, zc = a[:, 2] - c[:, 2], b[:, 2] - c[:, 2], c[:, 2]
+    coef = np.stack([a1, b1, c1, a2, b2, c2, a1 * za + a2 * zb, b1 * za + b2 * zb, c1 * za + c2 * zb + zc], axis=1)
+    return coef, ok
+
+
+def _fragments(coef, X, Y):
+    """Inside mask and depth of pixel centres ``X, Y`` (broadcast against ``coef``'s rows)."""
+    l1 = coef[..., 0] * X + coef[..., 1] * Y + coef[..., 2]
+    l2 = coef[..., 3] * X + coef[..., 4] * Y + coef[..., 5]
+    inside = (l1 >= -1e-9) & (l2 >= -1e-9) & (l1 + l2 <= 1.0 + 1e-9)
+    return inside, coef[..., 6] * X + coef[..., 7] * Y + coef[..., 8]
+
+
+def _rasterise(tris, tri_ids, W, H, zbuf, ids):
+    """Depth-buffered rasterisation of ``tris: (n, 3, 3)`` (x, y, depth in pixels) into the
+    flat ``zbuf (H*W,)`` and ``ids (H*W,)`` (``tri_ids (n,)`` written where a triangle is the
+    nearest).  A pixel is covered when its centre is inside the triangle (edges included)."""
+    fin = np.all(np.isfinite(tris), axis=(1, 2))
+    tris, tri_ids = tris[fin], tri_ids[fin]
+    lo = np.ceil(tris[:, :, :2].min(axis=1) - 0.5).astype(np.int64)
+    hi = np.floor(tris[:, :, :2].max(axis=1) - 0.5).astype(np.int64)
+    lo = np.maximum(lo, 0)
+    hi = np.minimum(hi, [W - 1, H - 1])
+    coef, ok = _tri_coefficients(tris)
+    ok &= np.all(hi >= lo, axis=1)
+    ext = hi - lo + 1
+    small = ok & (ext.max(axis=1) <= _BATCH_BOX)
+    # batches of one box shape (powers of two along x and y): few wasted candidate pixels
+    p2 = (1 << np.ceil(np.log2(np.maximum(ext, 1))).astype(np.int64))
+    shape_key = np.where(small, p2[:, 0] * (2 * _BATCH_BOX) + p2[:, 1], -1)
+    for key in np.unique(shape_key[small]):
+        Sx, Sy = int(key // (2 * _BATCH_BOX)), int(key % (2 * _BATCH_BOX))
+        sel = np.nonzero(shape_key == key)[0]
+        oy, ox = np.divmod(np.arange(Sx * Sy), Sx)
+        step = max(1, _BATCH_PIXELS // (Sx * Sy))
+        for k in range(0, len(sel), step):
+            t = sel[k:k + step]
+            px = lo[t, 0, None] + ox
+            py = lo[t, 1, None] + oy
+            inside, z = _fragments(coef[t, None, :], px + 0.5, py + 0.5)
+            inside &= (px <= hi[t, 0, None]) & (py <= hi[t, 1, None])
+            pix = (py * W + px)[inside]
+            z = z[inside]
+            np.minimum.at(zbuf, pix, z)
+            win = z <= zbuf[pix]
+            ids[pix[win]] = np.broadcast_to(tri_ids[t, None], inside.shape)[inside][win]
+    Z, I = zbuf.reshape(H, W), ids.reshape(H, W)
+    for i in np.nonzero(ok & ~small)[0]:  # large triangles one by one, over their bounding box
+        (x0, y0), (x1, y1) = lo[i], hi[i]
+        inside, z = _fragments(coef[i], np.arange(x0, x1 + 1) + 0.5, (np.arange(y0, y1 + 1) + 0.5)[:, None])
+        sub, isub = Z[y0:y1 + 1, x0:x1 + 1], I[y0:y1 + 1, x0:x1 + 1]
+        better = inside & (z < sub)
+        sub[better] = z[better]
+        isub[better] = tri_ids[i]
+
+
+def _stamp(w: int):
+    """``(k, 2)`` pixel offsets of a round brush ``w`` pixels wide (centred on the pixel holding
+    the point, rounded towards +x, +y for even widths)."""
+    r = np.arange(-((w - 1) // 2), w // 2 + 1)
+    dx, dy = np.meshgrid(r, r)
+    c = 0.5 * ((w + 1) % 2)
+    keep = (dx - c) ** 2 + (dy - c) ** 2 <= (w / 2.0) ** 2 + 1e-9
+    return np.stack([dx[keep], dy[keep]], axis=1)
+
+
+def _stroke(P, seg_len, w, W, H, zbuf, eps0, slack):
+    """Flat pixel indices of the visible part of segments ``P: (n, 2, 3)`` (x, y, depth) drawn
+    ``w`` pixels wide: each segment sampled at half-pixel spacing, a sample kept where it is not
+    behind the surface in ``zbuf`` by more than ``eps0 + slack * seg_len``."""
+    fin = np.all(np.isfinite(P), axis=(1, 2))
+    P, seg_len = P[fin], seg_len[fin]
+    if not len(P):
+        return np.zeros(0, np.int64)
+    d = P[:, 1] - P[:, 0]
+    n = np.ceil(np.hypot(d[:, 0], d[:, 1]) * 2.0).astype(np.int64) + 1
+    n = np.minimum(n, 4 * (W + H))  # a segment leaving the frame far away
+    seg = np.repeat(np.arange(len(P)), n)
+    start = np.cumsum(n) - n
+    f = (np.arange(n.sum()) - start[seg]) / np.maximum(n[seg] - 1, 1)
+    pts = P[seg, 0] + f[:, None] * d[seg]
+    xi = np.floor(pts[:, 0]).astype(np.int64)
+    yi = np.floor(pts[:, 1]).astype(np.int64)
+    on = (xi >= 0) & (xi < W) & (yi >= 0) & (yi < H)
+    xi, yi, z, seg = xi[on], yi[on], pts[on, 2], seg[on]
+    vis = z <= zbuf[yi * W + xi] + eps0 + slack * seg_len[seg]
+    xi, yi = xi[vis], yi[vis]
+    st = _stamp(w)
+    X = (xi[:, None] + st[:, 0]).ravel()
+    Y = (yi[:, None] + st[:, 1]).ravel()
+    keep = (X >= 0) & (X < W) & (Y >= 0) & (Y < H)
+    return Y[keep] * W + X[keep]
+
+
 def _zbuffer(projected, W, H):
     """Nearest depth per pixel of quads ``projected: [(k, 4, 3) (x, y, depth)]`` (two triangles
     each), ``inf`` where no quad covers the pixel."""
@@ -240,11 +456,17 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
     ps = net.patches
     front = COLOURS["panel"] if layout is not None else COLOURS["surface"]
     back = COLOURS["panel_back"] if layout is not None else COLOURS["surface_back"]
-    cells = []
+    # patches with the same refined grid are evaluated together (one call per distinct grid)
+    grids: dict = {}
     for f in range(len(ps)):
         t, s = _fine_grid(ps, layout, f, samples)
-        P = ps.evaluate(t, s, faces=[f])[0]
-        cells.append(np.stack([P[:-1, :-1], P[1:, :-1], P[1:, 1:], P[:-1, 1:]], axis=2).reshape(-1, 4, 3))
+        grids.setdefault((t.tobytes(), s.tobytes()), (t, s, []))[2].append(f)
+    cells = [None] * len(ps)
+    for t, s, faces in grids.values():
+        P = ps.evaluate(t, s, faces=faces)
+        C = np.stack([P[:, :-1, :-1], P[:, 1:, :-1], P[:, 1:, 1:], P[:, :-1, 1:]], axis=3).reshape(len(faces), -1, 4, 3)
+        for f, c in zip(faces, C):
+            cells[f] = c
     sc.add_quads(np.concatenate(cells), front, back)
     if layout is not None and beams:
         V, E = layout.mesh.vertices, layout.mesh.edges
