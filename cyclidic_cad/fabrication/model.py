@@ -435,6 +435,7 @@ class FabricationModel:
         if np.any(trim > 0):
             ms = member_set(*geo, trim=trim)
         ms.data["drop"] = drop
+        ms.data["trim"] = trim
         return ms
 
     def _member_drop(self, x0, t, n0, centre, axis, angle, straight, sdir, lo, hi, w) -> np.ndarray:
@@ -448,9 +449,7 @@ class FabricationModel:
             return drop
         lay = self.layout
         q = lay.mesh.quads
-        cen = q.mean(axis=1)
         bottom = self.panels.planes[:, 0]
-        b0 = np.cross(t, n0)
         sides = np.argwhere(lay.panel_side_net_edge >= 0)
         for _ in range(4):
             prof = member_profiles(x0, t, n0, lo - drop, hi - drop, w)
@@ -463,16 +462,11 @@ class FabricationModel:
                 tb = arc_parameter(q[p, (s + 1) % 4], C, A, x0[i], st)
                 if st is None:
                     rho = np.linalg.norm(np.cross(prof[i] - C, A), axis=1).min()
-                    marg = w / max(rho, 1e-300)
-                    back = arc_parameter(cen[p], C, A, x0[i], None)
-                    from .solids import rotate_about
-                    cr = rotate_about(cen[p], C, A, -back)
+                    marg = 2 * w / max(rho, 1e-300)
                 else:
-                    marg = w
-                    cr = cen[p] - np.dot(cen[p] - x0[i], st) * st
-                side = np.sign(np.dot(cr - x0[i], b0[i]))
+                    marg = 2 * w
                 pts = [x0[i] + (lo - drop[i]) * n0[i], x0[i] + (hi - drop[i]) * n0[i]]
-                pts += [c for c in prof[i] if np.sign(np.dot(c - x0[i], b0[i])) == side]
+                pts += list(prof[i])
                 t0, t1 = min(ta, tb) - marg, max(ta, tb) + marg
                 lim = angle[i] if st is None else float(np.linalg.norm(q[p, (s + 1) % 4] - q[p, s])) + 1e300
                 t0 = max(t0, -marg)
@@ -568,7 +562,18 @@ class FabricationModel:
         if s.nodes == "none":
             return np.zeros(0, dtype=np.int64)
         if s.nodes == "all":
-            return np.arange(lay.mesh.n_vertices)
+            verts = np.arange(lay.mesh.n_vertices)
+            if s.members:
+                # a member runs through the panel vertices along its arc: it is the joint there
+                corner = np.zeros(lay.mesh.n_vertices, bool)
+                for g in lay.grid_ids:
+                    corner[[g[0, 0], g[-1, 0], g[-1, -1], g[0, -1]]] = True
+                on_arc = np.zeros(lay.mesh.n_vertices, bool)
+                on_arc[lay.mesh.edges[lay.edge_net_edge >= 0].reshape(-1)] = True
+                keep = corner | ~on_arc
+                self.fit["nodes_left_to_members"] = int(np.count_nonzero(~keep))
+                verts = verts[keep]
+            return verts
         return np.unique(np.concatenate([[g[0, 0], g[-1, 0], g[-1, -1], g[0, -1]] for g in lay.grid_ids]))
 
     def _node_index(self) -> np.ndarray:

@@ -86,14 +86,15 @@ def test_member_volume_is_pappus(built):
 
 def test_nodes_valid(built):
     m, _, _, _, nodes = built
-    for sh in nodes:
+    h = m.nodes.heights()
+    for i, sh in enumerate(nodes):
         assert S.is_valid(sh)
         assert sorted(S.face_types(sh)) == ["cylinder", "plane", "plane"]
-        assert S.volume(sh) == pytest.approx(np.pi * m.nodes.radius ** 2 * m.nodes.height, rel=1e-9)
+        assert S.volume(sh) == pytest.approx(np.pi * m.nodes.radius ** 2 * h[i], rel=1e-9)
 
 
 def test_step_product_tree(tmp_path):
-    m = fabricate(NETS["crease"], FabricationSpec(counts=1, members=True, nodes="net", beam_height=0.05,
+    m = fabricate(NETS["crease"], FabricationSpec(counts=(2, 1), members=True, nodes="net", beam_height=0.05,
                                                    beam_width=0.01))
     path = S.export_fabrication_step(tmp_path / "fab.step", m, name="pavilion")
     back = read_step(path)
@@ -103,7 +104,7 @@ def test_step_product_tree(tmp_path):
     assert [n for n, _ in back.groups["panels"]] == m.panels.names
     assert len(back.groups["members"]) == len(m.members) and len(back.groups["nodes"]) == len(m.nodes)
     text = open(path, encoding="latin-1").read()
-    assert "beam_p0_u0_v0" in text and "PRESENTATION_LAYER_ASSIGNMENT" in text and "COLOUR_RGB" in text
+    assert m.beams.names[0] in text and "PRESENTATION_LAYER_ASSIGNMENT" in text and "COLOUR_RGB" in text
     # every solid read back is still valid and the planar ones still planar
     for _, sh in back.groups["beams"][:10] + back.groups["panels"][:10]:
         assert S.is_valid(sh) and set(S.face_types(sh)) == {"plane"}

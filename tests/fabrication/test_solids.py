@@ -64,7 +64,9 @@ def test_beams(model):
     _, m = model
     lay, B = m.layout, m.beams
     pm = lay.mesh
-    assert len(B) == pm.n_edges
+    # members run on the patch boundaries: the beams are on the other panel edges
+    assert len(B) == np.count_nonzero(lay.edge_net_edge < 0)
+    assert not np.any(lay.edge_net_edge[m.beam_edges] >= 0)
     E = pm.edges[m.beam_edges]
     p0, p1 = pm.vertices[E[:, 0]], pm.vertices[E[:, 1]]
     a = lay.edge_axes[m.beam_edges]
@@ -81,17 +83,32 @@ def test_beams(model):
     mid = 0.5 * (side_p[:, 3] - side_m[:, 3])
     for x in (p0, p1, p0 + 0.7 * a[:, 0], p1 - 0.4 * a[:, 1]):
         assert np.abs(np.einsum("ki,ki->k", x, n) - mid).max() < 1e-12 * scale
-    # top and bottom faces hold the offset edges
-    for fi, d in ((0, hi), (1, lo)):
+    # the two top faces and the bottom face hold the offset edges
+    for fi, d in ((0, hi), (8, hi), (1, lo)):
         pl = B.planes[:, fi]
         for x in (p0 + d * a[:, 0], p1 + d * a[:, 1]):
             assert np.abs(np.einsum("ki,ki->k", x, pl[:, :3]) - pl[:, 3]).max() < 1e-12 * scale
-    # every end plane contains its node axis (the whole line)
-    for fi, p, ax in ((4, p0, a[:, 0]), (5, p0, a[:, 0]), (6, p1, a[:, 1]), (7, p1, a[:, 1])):
+    # the top faces are parallel to the bottoms of the panels on their sides (smooth edges)
+    pn = np.cross(pm.quads[:, 2] - pm.quads[:, 0], pm.quads[:, 3] - pm.quads[:, 1])
+    pn /= np.linalg.norm(pn, axis=1, keepdims=True)
+    ef = pm.edge_faces[m.beam_edges]
+    smooth = ~lay.edge_on_crease[m.beam_edges] & np.all(ef >= 0, axis=1)
+    for side in (0, 1):
+        f = ef[smooth, side]
+        cos = np.maximum(np.abs(np.einsum("ki,ki->k", B.planes[smooth, 0, :3], pn[f])),
+                         np.abs(np.einsum("ki,ki->k", B.planes[smooth, 8, :3], pn[f])))
+        assert np.abs(cos - 1).max() < 1e-12
+    # every mitred end plane contains its node axis (the whole line); stopped ends (against a
+    # member) lie beyond it, on the beam's side
+    for fi, p, ax, key in ((4, p0, a[:, 0], "mitre0_plus"), (5, p0, a[:, 0], "mitre0_minus"),
+                           (6, p1, a[:, 1], "mitre1_plus"), (7, p1, a[:, 1], "mitre1_minus")):
         pl = B.planes[:, fi]
+        mit = np.isfinite(B.data[key])
         for s in (-1.0, 2.0):
             x = p + s * ax
-            assert np.abs(np.einsum("ki,ki->k", x, pl[:, :3]) - pl[:, 3]).max() < 1e-12 * scale
+            d = np.einsum("ki,ki->k", x, pl[:, :3]) - pl[:, 3]
+            assert np.abs(d[mit]).max(initial=0.0) < 1e-12 * scale
+            assert np.all(d[~mit] > 0)
     # height along the axes and width
     assert np.allclose(B.data["height"], hi - lo) and np.allclose(B.data["width"], w)
     assert np.abs(B.data["length"] - np.linalg.norm(p1 - p0, axis=1)).max() < 1e-12 * scale
@@ -175,8 +192,9 @@ def test_members_are_revolved_normal_cones(model):
             N = N + N2[0]
             N /= np.linalg.norm(N, axis=1, keepdims=True)
         C, A, ang = M.axis_point[e], M.axis_dir[e], M.angle[e]
+        drop = M.data["drop"][e]
         for frac in (0.0, 0.4, 1.0):
-            s = lo + frac * (hi - lo)
+            s = lo - drop + frac * (hi - lo)
             q = P + s * N
             pc = cl[0] + frac * (cl[1] - cl[0])
             if ang == 0.0:  # straight boundary: a prism along the chord
@@ -189,7 +207,8 @@ def test_members_are_revolved_normal_cones(model):
             r0 = np.linalg.norm((pc - C) - z0 * A)
             assert np.abs(z - z0).max() < 1e-10 * mesh.scale
             assert np.abs(rr - r0).max() < 1e-10 * mesh.scale
-        assert abs(M.data["angle_deg"][e] - np.degrees(net.arc_angles()[e])) < 1e-9
+        cut = M.data["trim"][e].sum() if ang > 0 else 0.0
+        assert abs(M.data["angle_deg"][e] + np.degrees(cut) - np.degrees(net.arc_angles()[e])) < 1e-9
 
 
 def test_member_surfaces_described_exactly(model):
@@ -253,13 +272,18 @@ def test_report_and_cutting_list(model):
     assert abs(rep.total_glass_area - tri.sum()) < 1e-9 * tri.sum()
     L = lay.mesh.edge_lengths()
     assert rep.min_panel_edge == pytest.approx(L.min()) and rep.max_panel_edge == pytest.approx(L.max())
-    assert rep.total_beam_length == pytest.approx(L.sum())
+    assert rep.total_beam_length == pytest.approx(L[m.beam_edges].sum())
     rows = list(csv.DictReader(io.StringIO(m.cutting_list())))
     assert len(rows) == rep.panels + rep.beams + rep.members
     ids = [r["id"] for r in rows]
     assert len(set(ids)) == len(ids)
     beams = [r for r in rows if r["kind"] == "beam"]
-    assert all(float(r["length"]) > 0 and float(r["overall_length"]) >= float(r["length"]) - 1e-9 for r in beams)
+    assert all(float(r["length"]) > 0 and float(r["overall_length"]) > 0 for r in beams)
+    # mitred beams reach the node axes: at least the edge long; a beam stopped at a member is shorter
+    mitred = [r for r in beams if "nan" not in (r["mitre0_plus"], r["mitre1_plus"])]
+    assert all(float(r["overall_length"]) >= float(r["length"]) - 1e-9 for r in mitred)
+    stopped = [r for r in beams if r not in mitred]
+    assert all(float(r["overall_length"]) < float(r["length"]) for r in stopped)
     assert "worst_torsion" in rep.table()
 
 
