@@ -90,14 +90,43 @@ def test_step_export_leaves_the_document_alone(model):
 
 
 def test_step_has_the_groups(model):
-    assert model["export_counts"] == {"surface": 1, "creases": 1, "panels": 2, "beams": 1, "members": 1}
     g = model["step_groups"]
     assert set(g) == {"surface", "creases", "panels", "beams", "members"}
+    assert model["export_counts"] == {"surface": 1, "creases": 1, "caps": 0, "panels": len(g["panels"]["children"]),
+                                      "beams": len(g["beams"]["children"]), "members": len(g["members"]["children"])}
     assert g["panels"]["solids"] == 2 * model["panels"]["solid_count"]  # Panels and FlatPanels
     assert g["beams"]["solids"] == model["beams"]["solid_count"]
     assert g["members"]["solids"] == model["members"]["solid_count"]
     assert g["creases"]["edges"] == len(model["crease_measured"])
     assert g["creases"]["on_torus"] < 1e-9 * 3000.0
+
+
+def test_step_names_one_part_per_solid_as_the_cli(model):
+    """Read back by FreeCAD's importer (merge off): one part per panel, beam and member, named as
+    cyclidic_cad.fabrication names them; two Panels objects get one sub-assembly each."""
+    import re
+    g = model["step_groups"]
+    cu, cv = model["counts"]
+    want = {f"panel_p{f}_u{i}_v{j}" for f in range(model["net_faces"]) for i in range(cu) for j in range(cv)}
+    by = g["panels"]["by_object"]
+    assert set(by) == {"Panels", "FlatPanels"}
+    for labels in by.values():
+        assert len(labels) == len(want) and set(labels) == want
+    assert g["panels"]["solids"] == 2 * len(want)  # one solid per part
+    beams = g["beams"]["children"]
+    assert len(set(beams)) == len(beams) == g["beams"]["solids"]
+    assert all(re.fullmatch(r"beam_p\d+_(u\d+_v\d+|v\d+_u\d+)", b) for b in beams), beams[:5]
+    members = g["members"]["children"]
+    assert len(set(members)) == len(members) == model["net_edges"] == g["members"]["solids"]  # one per arc
+    assert all(re.fullmatch(r"member_p\d+_s[0-3]", m) for m in members)
+    assert g["surface"]["children"] == ["surface"]
+    assert g["creases"]["children"] == ["crease 0 (25 deg)"]
+
+
+def test_step_file_is_written_like_the_cli(model):
+    mode, expected = model["step_mode"]
+    assert mode == expected and mode & 0o044  # not mkstemp's private 0600
+    assert [f for f in model["step_dir"] if f.startswith(".model.step")] == []  # no temporary file left
 
 
 def test_step_surface_reads_back_exact(model):

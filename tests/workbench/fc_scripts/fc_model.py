@@ -1,6 +1,7 @@
 """A whole model: creased net, panels, beams, members; fabrication invariants on FreeCAD's
 solids; save as .FCStd; STEP export read back."""
 import math
+import stat
 import os
 
 import numpy as np
@@ -103,15 +104,35 @@ def main(p):
     # FreeCAD 0.20.2's headless STEP reader crashes (SIGSEGV) on an assembly with two parts in a
     # group when it builds link groups; plain App::Part groups read fine.  (Private test profile.)
     FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Mod/Import").SetBool("UseLinkGroup", False)
-    Import.insert(step, rd.Name)
+    # the reader labels objects with the file's product names: allow the same name twice (the part
+    # "surface" in the group "surface"); merge off, or FreeCAD 0.20 merges/crashes (docs/freecad.md)
+    FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Document").SetBool("DuplicateLabels", True)
+    st = os.stat(step)
+    umask = os.umask(0)
+    os.umask(umask)
+    res["step_mode"] = [stat.S_IMODE(st.st_mode), 0o666 & ~umask]
+    res["step_dir"] = sorted(os.listdir(os.path.dirname(step)))
+    Import.insert(step, rd.Name, merge=False, useLinkGroup=False)
     tick("insert")
     parts = [o for o in rd.Objects if o.TypeId == "App::Part"]
     res["step_parts"] = sorted(o.Label for o in parts)
+
+    def leaves(g, path=()):
+        """(sub-assembly labels, leaf) for every shape object under assembly ``g``."""
+        for c in g.Group:
+            if c.TypeId == "App::Part":
+                yield from leaves(c, path + (c.Label,))
+            elif hasattr(c, "Shape") and not c.Shape.isNull():
+                yield path, c
+
     groups = {}
     for g in parts:
-        if g.Label in export.GROUPS:
-            shapes = [c for c in g.Group if hasattr(c, "Shape") and not c.Shape.isNull()]
+        if g.Label in export.GROUPS and g.InList and g.InList[0].TypeId == "App::Part" and not g.InList[0].InList:
+            found = list(leaves(g))
+            shapes = [c for _, c in found]
             groups[g.Label] = {"children": [c.Label for c in shapes],
+                               "by_object": {"/".join(pth): [c.Label for q, c in found if q == pth]
+                                             for pth in sorted({q for q, _ in found})},
                                "solids": sum(len(c.Shape.Solids) for c in shapes),
                                "faces": sum(len(c.Shape.Faces) for c in shapes),
                                "edges": sum(len(c.Shape.Edges) for c in shapes)}
@@ -132,6 +153,17 @@ def main(p):
                     H.torus_distance(np.array([[q.x, q.y, q.z] for q in e.discretize(9)]), R, r).max()
                     for e in sh.Edges))
     res["step_groups"] = groups
+    # FreeCAD 0.20's reader drops parts made only of edges (the creases) when merge is off: read
+    # the creases with merge on (this file does not hit the merge crash of docs/freecad.md)
+    rm = FreeCAD.newDocument("ReadbackMerged")
+    Import.insert(step, rm.Name, merge=True, useLinkGroup=False)
+    cg = [o for o in rm.Objects if o.TypeId == "App::Part" and o.Label == "creases"]
+    if cg:
+        shapes = [c for c in cg[0].Group if hasattr(c, "Shape") and not c.Shape.isNull()]
+        sh = shapes[0].Shape
+        groups["creases"] = {"children": [c.Label for c in shapes], "edges": sum(len(c.Shape.Edges) for c in shapes),
+                             "on_torus": float(max(H.torus_distance(np.array([[q.x, q.y, q.z] for q in e.discretize(9)]),
+                                                                    R, r).max() for e in sh.Edges))}
     tick("group checks")
     whole = Part.read(step)
     res["step_read"] = {"valid": whole.isValid(), "solids": len(whole.Solids), "faces": len(whole.Faces)}

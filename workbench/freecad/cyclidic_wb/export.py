@@ -1,23 +1,32 @@
-"""STEP export of the whole cyclidic model with its groups.
+"""STEP export of the whole cyclidic model with its groups, named as the CLI names them.
 
 The STEP file is one assembly ``<model>`` with the sub-assemblies ``surface`` (the nets' shells of
-exact rational B-spline faces), ``creases`` (the nets' crease edges), ``panels``, ``beams`` and
-``members``; each holds one part per source object, named after it.  The assembly is built in a
-scratch document from copies of the shapes, so the user's document is left as it was.  Uses
-``ImportGui.export`` when the GUI is up (colours), ``Import.export`` otherwise.  The file is
-written atomically (temporary file in the same directory, then ``os.replace``).
+exact rational B-spline faces, one part ``surface``), ``creases`` (one part per crease polyline,
+``crease <i> (<angle> deg)``), ``caps``, ``panels``, ``beams`` and ``members`` (one part per solid,
+named as :mod:`cyclidic_cad.fabrication` names them: ``panel_p12_u3_v4``, ``beam_p0_u1_v0``,
+``member_p3_s1``), the groups and names of ``cyclidic-cad build``.  With several source objects
+in one group (two nets, two Panels objects), each gets a sub-assembly named after its label that
+holds its parts, so names stay unique.  The workbench has no caps objects yet, so ``caps`` is
+written only when some object supplies it.  The assembly is built in a scratch document from
+copies of the shapes, so the user's document is left as it was.  Uses ``ImportGui.export`` when
+the GUI is up (colours), ``Import.export`` otherwise.  The file is written atomically
+(:func:`cyclidic_cad.atomic.atomic_path`: a temporary file in the same directory, given the
+usual permissions ``0666 & ~umask``, then ``os.replace``).
+
+Read such a file back with :func:`freecad.cyclidic_wb.importer.import_step`, which keeps the tree
+(FreeCAD 0.20 merges or crashes otherwise: see docs/freecad.md).
 """
 from __future__ import annotations
 
+import math
 import os
-import tempfile
 
 import FreeCAD
 import Part
 
-__all__ = ["GROUPS", "collect", "export_step"]
+__all__ = ["GROUPS", "collect", "export_step", "crease_parts"]
 
-GROUPS = ("surface", "creases", "panels", "beams", "members")
+GROUPS = ("surface", "creases", "caps", "panels", "beams", "members")
 _TYPE_GROUP = {"Cyclidic::Panels": "panels", "Cyclidic::Beams": "beams", "Cyclidic::Members": "members"}
 
 
@@ -25,69 +34,115 @@ def _type(obj):
     return getattr(getattr(obj, "Proxy", None), "Type", None)
 
 
-def crease_shape(net_obj):
-    """Compound of a net object's crease edges (copies of the shell's edges)."""
-    edges = [net_obj.Shape.Edges[i - 1].copy() for i in net_obj.CreaseEdgeIndices
-             if 0 < i <= len(net_obj.Shape.Edges)]
-    return Part.makeCompound(edges) if edges else None
+def crease_parts(net_obj):
+    """``[(name, compound of edges), ...]``: one compound per crease polyline of a net object,
+    named ``crease <i> (<angle> deg)`` as the CLI names them (copies of the shell's edges)."""
+    from . import shapes
+    from .objects.base import net_of
+    net = net_of(net_obj)
+    mesh = net.mesh
+    shell = net_obj.Shape
+    pairs = shapes.edge_vertex_pairs(shell, mesh.vertices, 1e-6 * max(mesh.scale, 1.0))
+    polys = {}
+    for ed, pr in zip(shell.Edges, pairs):
+        if pr is None:
+            continue
+        try:
+            p = int(net.crease_of_edge[mesh.edge_index(*pr)])
+        except ValueError:  # a shape edge between vertices that share no mesh edge
+            continue
+        if p >= 0:
+            polys.setdefault(p, []).append(ed.copy())
+    return [(f"crease {p} ({math.degrees(net.creases[p].angle):.6g} deg)", Part.makeCompound(polys[p]))
+            for p in sorted(polys)]
+
+
+def _parts(obj):
+    """The named parts of a fabrication object: its solids with ``PartNames``."""
+    shape = obj.Shape
+    solids = shape.childShapes() if shape.ShapeType == "Compound" else [shape]
+    names = list(getattr(obj, "PartNames", []))
+    if len(names) != len(solids):  # an object recomputed before PartNames existed
+        names = [f"{obj.Label}_{i}" for i in range(len(solids))]
+    return [(n, s.copy()) for n, s in zip(names, solids)]
 
 
 def collect(doc):
-    """``{group: [(name, shape), ...]}`` for every cyclidic object of ``doc`` with a shape."""
+    """``{group: [(object label, [(part name, shape), ...]), ...]}`` for every cyclidic object of
+    ``doc`` with a shape."""
     out = {g: [] for g in GROUPS}
     for obj in doc.Objects:
         t = _type(obj)
         if t is None or obj.Shape.isNull():
             continue
         if t == "Cyclidic::Net":
-            out["surface"].append((obj.Label, obj.Shape.copy()))
-            cs = crease_shape(obj)
-            if cs is not None:
-                out["creases"].append((obj.Label + "_creases", cs))
+            out["surface"].append((obj.Label, [("surface", obj.Shape.copy())]))
+            cp = crease_parts(obj)
+            if cp:
+                out["creases"].append((obj.Label, cp))
         elif t in _TYPE_GROUP:
-            out[_TYPE_GROUP[t]].append((obj.Label, obj.Shape.copy()))
+            parts = _parts(obj)
+            if parts:
+                out[_TYPE_GROUP[t]].append((obj.Label, parts))
     return out
 
 
 def export_step(doc, path: str, model_name: str | None = None):
-    """Write the model of ``doc`` to ``path`` (``.step``/``.stp``); returns ``{group: count}``."""
+    """Write the model of ``doc`` to ``path`` (``.step``/``.stp``); returns ``{group: number of
+    parts}``."""
+    from cyclidic_cad.errors import CyclidicInputError
     groups = collect(doc)
     if not any(groups.values()):
-        raise ValueError(f"{doc.Label}: no cyclidic net, panels, beams or members to export")
+        raise CyclidicInputError(f"{doc.Label}: no cyclidic net, panels, beams or members to export",
+                                 parameter="document")
+    # the STEP names are the objects' labels: the same part name under two objects (and the part
+    # "surface" in the group "surface") needs duplicate labels in the scratch document
+    prefs = FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Document")
+    had = prefs.GetBool("DuplicateLabels", False)
+    prefs.SetBool("DuplicateLabels", True)
+    try:
+        return _export(groups, path, model_name or doc.Label)
+    finally:
+        prefs.SetBool("DuplicateLabels", had)
+
+
+def _export(groups, path, model_name):
+    from cyclidic_cad.atomic import atomic_path
     try:
         scratch = FreeCAD.newDocument("CyclidicExport", hidden=True)
     except TypeError:  # a FreeCAD without hidden documents
         scratch = FreeCAD.newDocument("CyclidicExport")
+
+    def assembly(label, parent):
+        a = scratch.addObject("App::Part", "a")
+        a.Label = label
+        parent.addObject(a)
+        return a
+
     try:
         root = scratch.addObject("App::Part", "model")
-        root.Label = model_name or doc.Label
+        root.Label = model_name
         for g in GROUPS:
             if not groups[g]:
                 continue
-            part = scratch.addObject("App::Part", g)
-            part.Label = g
-            root.addObject(part)
-            for name, shape in groups[g]:
-                o = scratch.addObject("Part::Feature", "s")
-                o.Label = name
-                o.Shape = shape
-                part.addObject(o)
+            part = assembly(g, root)
+            for label, items in groups[g]:
+                holder = part if len(groups[g]) == 1 else assembly(label, part)
+                for name, shape in items:
+                    o = scratch.addObject("Part::Feature", "s")
+                    o.Label = name
+                    o.Shape = shape
+                    holder.addObject(o)
         scratch.recompute()
-        directory = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(suffix=os.path.splitext(path)[1] or ".step", dir=directory)
-        os.close(fd)
-        try:
+        with atomic_path(path, suffix=os.path.splitext(path)[1] or ".step") as tmp:
             if FreeCAD.GuiUp:
                 import ImportGui
                 ImportGui.export([root], tmp)
             else:
                 import Import
                 Import.export([root], tmp)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.remove(tmp)
+            if not os.path.exists(tmp) or os.path.getsize(tmp) == 0:
+                raise OSError(f"FreeCAD wrote no STEP data for {path}")
     finally:
         FreeCAD.closeDocument(scratch.Name)
-    return {g: len(v) for g, v in groups.items()}
-
+    return {g: sum(len(items) for _, items in v) for g, v in groups.items()}

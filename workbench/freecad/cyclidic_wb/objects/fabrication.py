@@ -49,6 +49,9 @@ def _common(obj):
     add_property(obj, "App::PropertyFloat", "MaxTorsion", "Result",
                  "Largest node torsion over all panel edges (radians)", 0.0, mode=1)
     add_property(obj, "App::PropertyFloat", "MinVolume", "Result", "Smallest solid volume (mm^3)", 0.0, mode=1)
+    add_property(obj, "App::PropertyStringList", "PartNames", "Result",
+                 "Name of each solid (the names of cyclidic_cad.fabrication: panel_p<patch>_u<i>_v<j>, "
+                 "beam_..., member_p<face>_s<side>), in the order of the shape's solids", mode=1)
     add_property(obj, "App::PropertyString", "Status", "Result", "Last error, empty when fine", "", mode=1)
 
 
@@ -104,6 +107,7 @@ class _FabProxy(Proxy):
             raise
         lay = model.layout
         obj.SolidCount = len(solids)
+        obj.PartNames = [str(n) for n in self.names(model)]
         obj.MaxPlanarity = float(lay.mesh.planarity_residuals().max())
         obj.MaxTorsion = float(lay.torsion().max())
         obj.MinVolume = float(min((s.Volume for s in solids), default=0.0))
@@ -130,6 +134,9 @@ class Panels(_FabProxy):
     def build(self, obj, model):
         return _planar_compound(model.panels)[1]
 
+    def names(self, model):
+        return model.panels.names
+
 
 class Beams(_FabProxy):
     """Torsion-free beams on the panel edges: planar faces between neighbouring node axes,
@@ -155,6 +162,9 @@ class Beams(_FabProxy):
     def build(self, obj, model):
         return [] if model.beams is None else _planar_compound(model.beams)[1]
 
+    def names(self, model):
+        return [] if model.beams is None else model.beams.names
+
 
 class Members(_FabProxy):
     """Curved members along the net's arcs: a rectangle revolved about each arc's circle axis."""
@@ -171,6 +181,9 @@ class Members(_FabProxy):
     def spec(self, obj):
         return dict(panels=False, beams="none", members=True, beam_height=float(obj.BeamHeight.Value),
                     beam_width=float(obj.BeamWidth.Value), member_offset=float(obj.MemberOffset.Value))
+
+    def names(self, model):
+        return model.members.names
 
     def build(self, obj, model):
         ms = model.members
