@@ -197,6 +197,12 @@ class NurbsSurface:
         return out[:, :3] / out[:, 3:]
 
 
+#: control-point indices ``(i, j)`` of each side's three weights, corner k -> k+1 (as
+#: :meth:`PatchSet.edge_weights`)
+_SIDE_I = np.array([[0, 1, 2], [2, 2, 2], [2, 1, 0], [0, 0, 0]])
+_SIDE_J = np.array([[0, 0, 0], [0, 1, 2], [2, 2, 2], [2, 1, 0]])
+
+
 class PatchSet:
     """The cyclide patches of a net: one rational biquadratic Bézier patch per face.
 
@@ -273,6 +279,12 @@ class PatchSet:
         w = self.weights
         return np.stack([w[:, :, 0], w[:, 2, :], w[:, ::-1, 2], w[:, 0, ::-1]], axis=1)
 
+    def _side_weights(self, faces, sides) -> np.ndarray:
+        """``(k, 3)``: :meth:`edge_weights` of the given faces' sides only (linear in ``k``, not
+        in the number of patches: the panel layout asks for one edge at a time)."""
+        faces, sides = np.asarray(faces).reshape(-1), np.asarray(sides).reshape(-1)
+        return self.weights[faces[:, None], _SIDE_I[sides], _SIDE_J[sides]]
+
     def edge_homogeneous(self) -> np.ndarray:
         """``(m, 4, 3, 4)``: homogeneous control points of each side, corner k → corner k+1."""
         Q = self.homogeneous
@@ -307,8 +319,8 @@ class PatchSet:
         ``sy`` the other way.  With ``tau`` the parameter of Y's side read in X's direction
         (``tau = 1 - t_Y``), the same point has ``t = rho tau / ((1 - tau) + rho tau)``.
         """
-        wx = self.edge_weights()[np.asarray(X), np.asarray(sx)]
-        wy = self.edge_weights()[np.asarray(Y), np.asarray(sy)][:, ::-1]
+        wx = self._side_weights(X, sx)
+        wy = self._side_weights(Y, sy)[:, ::-1]
         # wy ∝ (wx0, rho wx1, rho^2 wx2)  =>  rho^2 = (wy2/wy0) / (wx2/wx0);  tau = t/(t + rho(1-t))
         return np.sqrt((wy[:, 2] / wy[:, 0]) / (wx[:, 2] / wx[:, 0]))
 
