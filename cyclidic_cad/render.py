@@ -4,7 +4,7 @@ A small software renderer (numpy + Pillow, no display, no OpenGL): orthographic 
 azimuth/elevation, flat Lambert shading with two lights, two-sided colours (front and back faces
 of an open shell differ), the quads rasterised with a depth buffer (vectorised over the pixels of
 batches of triangles: no painter's-order artefacts on long or overlapping quads), lines sampled
-at sub-pixel spacing and hidden where they lie behind the surface (creases, members, beams),
+at pixel spacing and hidden where they lie behind the surface (creases, members, beams),
 supersampled then downscaled for smooth edges.  About 0.7 s of CPU for the picture of a
 1,500-patch model (54,000 surface cells, 12,000 beams, 3,000 members) at 960 x 640.
 
@@ -74,9 +74,16 @@ class Scene:
         pts = [q.reshape(-1, 3) for q in self.quads] + [s.reshape(-1, 3) for s in self.lines]
         if not pts:
             raise ValueError("nothing to render")
-        allp = np.concatenate(pts)
-        allp = allp[np.all(np.isfinite(allp), axis=1)]
-        return allp.min(axis=0), allp.max(axis=0)
+        los, his = [], []
+        for p in pts:
+            if not np.isfinite(p).all():
+                p = p[np.all(np.isfinite(p), axis=1)]
+            if len(p):
+                los.append(p.min(axis=0))
+                his.append(p.max(axis=0))
+        if not los:
+            raise ValueError("nothing finite to render")
+        return np.min(los, axis=0), np.max(his, axis=0)
 
     def _camera(self, W, H, azimuth, elevation, margin):
         """``(project, view, up, right, diag)``: the orthographic camera fitting the scene into
@@ -129,7 +136,7 @@ class Scene:
         ``method="zbuffer"`` (default): every quad split into two triangles and rasterised with a
         depth buffer (pixel centres inside the triangle by barycentric coordinates, vectorised
         over the pixels of batches of triangles of similar size), so that overlapping and long
-        quads are hidden exactly; lines are sampled at sub-pixel spacing, each sample kept
+        quads are hidden exactly; lines are sampled at pixel spacing, each sample kept
         where it is not behind the surface, and stamped with the line's width.  ``"painter"``:
         the previous renderer (PIL polygons sorted by mean depth), kept for comparison."""
         if method == "painter":
@@ -371,14 +378,15 @@ def _stamp(w: int):
 
 def _stroke(P, seg_len, w, W, H, zbuf, eps0, slack):
     """Flat pixel indices of the visible part of segments ``P: (n, 2, 3)`` (x, y, depth) drawn
-    ``w`` pixels wide: each segment sampled at half-pixel spacing, a sample kept where it is not
+    ``w`` pixels wide: each segment sampled at ``max(1, w / 2)`` pixels' spacing, a sample kept where it is not
     behind the surface in ``zbuf`` by more than ``eps0 + slack * seg_len``."""
     fin = np.all(np.isfinite(P), axis=(1, 2))
     P, seg_len = P[fin], seg_len[fin]
     if not len(P):
         return np.zeros(0, np.int64)
     d = P[:, 1] - P[:, 0]
-    n = np.ceil(np.hypot(d[:, 0], d[:, 1]) * 2.0).astype(np.int64) + 1
+    spacing = max(1.0, 0.5 * w)  # brushes overlap by half their width at least
+    n = np.ceil(np.hypot(d[:, 0], d[:, 1]) / spacing).astype(np.int64) + 1
     n = np.minimum(n, 4 * (W + H))  # a segment leaving the frame far away
     seg = np.repeat(np.arange(len(P)), n)
     start = np.cumsum(n) - n
@@ -444,23 +452,29 @@ def _fine_grid(ps, layout, f, minimum: int = 6):
     return out[0], out[1]
 
 
-def render_model(net, path=None, *, layout=None, beams=True, members=True, creases=True, samples: int = 6,
+def render_model(net, path=None, *, layout=None, beams=True, members=True, creases=True, samples: int | None = None,
                  size=(960, 640), **view):
     """Picture of a cyclidic net: the surface (coloured as panels when ``layout``, a
     :class:`~cyclidic_cad.fabrication.PanelLayout`, is given, with the panel edges drawn as the
     beams), the patch boundary arcs (curved members) and the creases in red.  The surface is
     drawn from the patches sampled on a refinement of the panel grid (curvature lines), the lines
-    are hidden where the surface covers them.  Writes a PNG to ``path`` (atomically) if given;
+    are hidden where the surface covers them; ``samples``: the least number of facets per patch
+    side (default: 6, fewer on nets of more than 1,700 patches, down to 2 from 15,000, so that
+    there are about 60,000 cells).  Writes a PNG to ``path`` (atomically) if given;
     returns the ``PIL.Image``."""
     sc = Scene()
     ps = net.patches
     front = COLOURS["panel"] if layout is not None else COLOURS["surface"]
     back = COLOURS["panel_back"] if layout is not None else COLOURS["surface_back"]
+    if samples is None:  # about 60,000 surface cells at most: finer ones are smaller than pixels
+        samples = int(np.clip(math.sqrt(60_000 / max(len(ps), 1)), 2, 6))
     # patches with the same refined grid are evaluated together (one call per distinct grid)
     grids: dict = {}
     for f in range(len(ps)):
-        t, s = _fine_grid(ps, layout, f, samples)
-        grids.setdefault((t.tobytes(), s.tobytes()), (t, s, []))[2].append(f)
+        key = None if layout is None else (layout.params[f][0].tobytes(), layout.params[f][1].tobytes())
+        if key not in grids:
+            grids[key] = (*_fine_grid(ps, layout, f, samples), [])
+        grids[key][2].append(f)
     cells = [None] * len(ps)
     for t, s, faces in grids.values():
         P = ps.evaluate(t, s, faces=faces)
@@ -473,7 +487,7 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
         inner = layout.edge_net_edge < 0
         sc.add_segments(np.stack([V[E[inner, 0]], V[E[inner, 1]]], axis=1), COLOURS["beam"], 0.8, slack=0.1)
     mesh = net.mesh
-    t = np.linspace(0.0, 1.0, 17)
+    t = np.linspace(0.0, 1.0, 2 * samples + 5)  # 16 chords per arc with 6 samples
     ef, es = mesh.edge_faces, mesh.edge_sides
     use0 = ef[:, 0] >= 0
     F = np.where(use0, ef[:, 0], ef[:, 1])
