@@ -70,7 +70,7 @@ def test_workbench_activates_and_every_command_runs(smoke):
     assert smoke["workbench"] == "CyclidicWorkbench"
     expected = {"Cyclidic_" + k for k in ("Torus", "Sphere", "Cylinder", "Cone", "Revolution", "Moulding", "Monge",
                                           "MeshFromFile", "Mobius", "Net", "Crease", "Fair", "Panels", "Beams",
-                                          "Members", "ExportStep")}
+                                          "Members", "ExportStep", "ImportStep")}
     assert set(smoke["ran"]) == expected
     assert smoke["invalid"] == []
     for prefix in ("TorusMesh", "FileMesh", "MobiusMesh", "CyclidicNet", "Panels", "Beams", "Members"):
@@ -94,6 +94,11 @@ def test_crease_edges_are_drawn_red(smoke):
 
 def test_export_command_wrote_step(smoke):
     assert smoke["step_size"] > 1000
+
+
+def test_refused_crease_stores_nothing_and_import_reads_the_parts(smoke):
+    assert smoke["refused_kept"]
+    assert smoke["imported_panels"] == 4 * 3 * 2 * 2  # 12 patches x the Panels command's 2 x 2
 
 
 def test_screenshot_shows_the_model(smoke):

@@ -123,6 +123,15 @@ def test_step_names_one_part_per_solid_as_the_cli(model):
     assert g["creases"]["children"] == ["crease 0 (25 deg)"]
 
 
+def test_import_command_keeps_the_tree(model):
+    im = model["imported"]
+    assert len(im["tops"]) == 1  # one assembly, not one merged shape
+    panel_names = model["step_groups"]["panels"]["children"]
+    assert im["panels"] == sorted(panel_names) and len(im["panels"]) == len(panel_names) > 1
+    assert im["surface"] == ["surface"]  # the file's name, not surface001
+    assert im["prefs_after"] == [False, True]  # preferences restored / untouched
+
+
 def test_step_file_is_written_like_the_cli(model):
     mode, expected = model["step_mode"]
     assert mode == expected and mode & 0o044  # not mkstemp's private 0600

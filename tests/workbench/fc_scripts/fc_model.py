@@ -153,6 +153,18 @@ def main(p):
                     H.torus_distance(np.array([[q.x, q.y, q.z] for q in e.discretize(9)]), R, r).max()
                     for e in sh.Edges))
     res["step_groups"] = groups
+    # the workbench's importer: the same tree, the preferences it touches left as they were
+    from freecad.cyclidic_wb.importer import MERGE_KEY, MERGE_PARAM, import_step
+    docp = FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Document")
+    docp.SetBool("DuplicateLabels", False)
+    FreeCAD.ParamGet(MERGE_PARAM).SetBool(MERGE_KEY, True)
+    ri = FreeCAD.newDocument("Imported")
+    tops = import_step(step, ri)
+    res["imported"] = {"tops": [o.Label for o in tops],
+                       "panels": sorted(o.Label for o in ri.Objects if o.Label.startswith("panel_p")),
+                       "surface": [o.Label for o in ri.Objects if o.TypeId == "Part::Feature" and o.Label == "surface"],
+                       "prefs_after": [docp.GetBool("DuplicateLabels", True),
+                                       FreeCAD.ParamGet(MERGE_PARAM).GetBool(MERGE_KEY, False)]}
     # FreeCAD 0.20's reader drops parts made only of edges (the creases) when merge is off: read
     # the creases with merge on (this file does not hit the merge crash of docs/freecad.md)
     rm = FreeCAD.newDocument("ReadbackMerged")

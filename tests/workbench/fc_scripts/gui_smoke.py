@@ -79,6 +79,23 @@ def run():
             cmd(name)
         cmd("Cyclidic_ExportStep")
         report["step_size"] = os.path.getsize(step_file) if os.path.exists(step_file) else 0
+        # a crease through a boundary edge is refused: nothing stored, no traceback
+        before = list(net.CreaseEdges)
+        bpairs = {tuple(mesh.edges[e]) for e in mesh.boundary_edges}
+        kb = next(i for i, p in enumerate(edge_vertex_pairs(net.Shape, mesh.vertices, 1e-6 * mesh.scale))
+                  if p in bpairs)
+        sel.clearSelection(); sel.addSelection(net, "Edge%d" % (kb + 1))
+        FreeCADGui.runCommand("Cyclidic_Crease", 0)
+        FreeCADGui.updateGui()
+        report["refused_kept"] = list(net.CreaseEdges) == before
+        # the import command reads the file back into another document with its tree
+        imp = FreeCAD.newDocument("ImportSmoke")
+        commands.ask_open_file = lambda *a: step_file
+        cmd("Cyclidic_ImportStep")
+        report["imported_panels"] = len([o for o in imp.Objects if o.Label.startswith("panel_p")])
+        FreeCAD.closeDocument(imp.Name)
+        FreeCAD.setActiveDocument(doc.Name)
+        commands.ask_open_file = lambda *a: mesh_file
         doc.recompute()
         report["invalid"] = [o.Name for o in doc.Objects if "Invalid" in o.State]
         # show only the net and panels for the picture

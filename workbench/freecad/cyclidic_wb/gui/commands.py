@@ -245,15 +245,37 @@ class CommandExportStep(_Command):
         FreeCAD.Console.PrintMessage(f"wrote {path}: {counts}\n")
 
 
+class CommandImportStep(_Command):
+    NAME, ICON, MENU = "Cyclidic_ImportStep", "ExportStep", "Import STEP (keep the tree)"
+    TIP = ("Read a cyclidic STEP file with its groups and named parts (merge off, whatever the STEP "
+           "'compound merge' preference says)")
+
+    def IsActive(self):
+        return True
+
+    def Activated(self):
+        if FreeCAD.ActiveDocument is None:
+            FreeCAD.newDocument()
+        super().Activated()
+
+    def run(self, doc):
+        path = ask_open_file("Import a cyclidic STEP file", "STEP (*.step *.stp);;All files (*)")
+        if not path:
+            return
+        from ..importer import import_step
+        tops = import_step(path, doc)
+        FreeCAD.Console.PrintMessage(f"read {path}: {', '.join(o.Label for o in tops)}\n")
+
+
 COMMANDS = ([_primitive_command(k) for k in PRIMITIVES]
             + [CommandMeshFromFile, CommandMobius, CommandNet, CommandNetFromFace, CommandCrease, CommandFair,
                _fab_command("Panels", make.make_panels, "Planar panels along the curvature lines of the selected net"),
                _fab_command("Beams", make.make_beams, "Torsion-free planar beams on the panel edges"),
                _fab_command("Members", make.make_members, "Curved members along the net's arcs"),
-               CommandExportStep])
+               CommandExportStep, CommandImportStep])
 MESH_COMMANDS = [c.NAME for c in COMMANDS[:len(PRIMITIVES) + 1]]
 NET_COMMANDS = ["Cyclidic_Mobius", "Cyclidic_Net", "Cyclidic_NetFromFace", "Cyclidic_Crease", "Cyclidic_Fair"]
-FAB_COMMANDS = ["Cyclidic_Panels", "Cyclidic_Beams", "Cyclidic_Members", "Cyclidic_ExportStep"]
+FAB_COMMANDS = ["Cyclidic_Panels", "Cyclidic_Beams", "Cyclidic_Members", "Cyclidic_ExportStep", "Cyclidic_ImportStep"]
 
 _registered = False
 
