@@ -98,6 +98,14 @@ def parser() -> argparse.ArgumentParser:
                    help="camera azimuth and elevation of the picture in degrees (default: the template's, or -55,28)")
     b.add_argument("--no-step-check", dest="check_step", action="store_false",
                    help="do not re-import the STEP file to check it")
+    b.add_argument("--preview", action="store_true",
+                   help="the surface, the panel layout and the picture only (NAME.png, NAME.report.json): no "
+                   "beams, members or solids, no OCCT")
+    b.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
+                   help="worker processes for the per-solid stages (default: every core; 1: serial)")
+    b.add_argument("--full-check", action="store_true",
+                   help="check every solid before writing and transfer every group of the written STEP file "
+                   "(default: a sample, see docs/build.md)")
     b.add_argument("--quiet", "-q", action="store_true", help="print nothing on success")
 
     c = sub.add_parser("check", help="validate an input and print per-face residuals and any problem",
@@ -268,7 +276,8 @@ def cmd_build(args, out):
                         beams=args.beams, members=args.members, nodes=args.nodes, fair=args.fair,
                         formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
                         beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step,
-                        check_clashes=args.check_clashes)
+                        check_clashes=args.check_clashes, preview=args.preview, jobs=args.jobs,
+                        full_check=args.full_check)
     src = load(args.source, dict(args.sets), remesh=_remesh_options(args), openings=_openings_option(args),
                caps=args.caps)
     rep = build(src, opts)

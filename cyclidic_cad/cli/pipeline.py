@@ -389,6 +389,9 @@ class BuildOptions:
     view: dict | None = None               # {"azimuth": deg, "elevation": deg}; None: the design's
     check_step: bool = True
     tol: Tolerance = DEFAULT_TOLERANCE
+    preview: bool = False                  # surface, panel layout and picture only: no fabrication, no OCCT
+    jobs: int | None = None                # worker processes of the per-solid stages (None: every core)
+    full_check: bool = False               # check every solid and transfer every group of the STEP file
 
 
 def parse_formats(text) -> tuple:
@@ -486,8 +489,21 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     if panels is None:
         panels = (src.design.panels if src.design is not None else 2, None)
     metres_to_model = 1.0 / UNIT_METRES[out_unit]
-    fab = None
-    if panels != "none":
+    fab = preview_layout = None
+    if opts.preview:  # issue 17: the panel layout only (no beams, members or solids)
+        bad = [f for f in opts.formats if f != "png"] if tuple(opts.formats) != DEFAULT_FORMATS else []
+        if bad:
+            raise CyclidicInputError(f"--preview writes the picture and the report only, not {', '.join(bad)}",
+                                     parameter="preview")
+        if panels != "none":
+            from ..fabrication import panel_layout
+            counts, target = panels
+            with T("layout"):
+                preview_layout = panel_layout(net, counts if counts is not None else 1, target=target, tol=opts.tol)
+            report["panels"] = int(preview_layout.mesh.n_faces)
+            report["max_panel_planarity"] = float(np.max(preview_layout.mesh.planarity_residuals(), initial=0.0))
+        report["preview"] = True
+    elif panels != "none":
         check_model_size(net, panels, opts.beams)
         from ..fabrication import fabricate
         with T("fabrication"):
@@ -511,8 +527,9 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         report["max_circularity_error"] = max(report["max_circularity_error"], fr.worst_panel_circularity)
     else:
         report.update({"panels": 0, "beams": 0, "members": 0, "nodes": 0, "max_panel_planarity": 0.0,
-                       "max_node_torsion_rad": 0.0, "max_offset_error": 0.0})
-    fmts = tuple(opts.formats)
+                       "max_node_torsion_rad": 0.0, "max_offset_error": 0.0,
+                       **{k: report[k] for k in ("panels", "max_panel_planarity") if k in report}})
+    fmts = ("png",) if opts.preview else tuple(opts.formats)
     written = []
     checker = None
     created, tmp = False, None
@@ -587,8 +604,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         if "png" in fmts:
             from ..render import render_model
             with T("png"), status("rendering", progress_stream):
-                render_model(net, path("png"), layout=fab.layout if fab is not None else None,
-                             beams=bool(fab is not None and fab.beams is not None),
+                render_model(net, path("png"), layout=fab.layout if fab is not None else preview_layout,
+                             beams=bool(fab is not None and fab.beams is not None or preview_layout is not None),
                              members=True, size=opts.png_size,
                              **(opts.view if opts.view is not None
                                 else src.design.view if src.design is not None else {}))
