@@ -10,7 +10,7 @@ from __future__ import annotations
 import FreeCAD
 
 __all__ = ["make_primitive_mesh", "make_file_mesh", "make_face_mesh", "make_net_from_face", "make_mobius", "make_net", "add_crease", "fair_net",
-           "make_panels", "make_beams", "make_members"]
+           "make_panels", "make_beams", "make_members", "make_fem_analysis"]
 
 
 def _doc(doc):
@@ -167,3 +167,12 @@ def make_beams(net_obj, doc=None, name=None, **params):
 def make_members(net_obj, doc=None, name=None, **params):
     """Curved members along the net's arcs (``BeamHeight``, ``BeamWidth``)."""
     return _make_fab("Members", "ViewProviderMembers", net_obj, doc, name, params)
+
+
+def make_fem_analysis(net_obj, thickness=80.0, material=None, element_size=None, supports=(), loads=("gravity",),
+                      **kw):
+    """FreeCAD FEM objects (Analysis, shell thickness, material, Gmsh mesh, supports, loads,
+    CalculiX ccxtools solver) for the net's shell; see :func:`freecad.cyclidic_wb.fem.make_fem_analysis`."""
+    from . import fem
+    return fem.make_fem_analysis(net_obj, thickness=thickness, material=material, element_size=element_size,
+                                 supports=supports, loads=loads, **kw)

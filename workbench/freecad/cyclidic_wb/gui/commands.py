@@ -267,15 +267,37 @@ class CommandImportStep(_Command):
         FreeCAD.Console.PrintMessage(f"read {path}: {', '.join(o.Label for o in tops)}\n")
 
 
+class CommandFemAnalysis(_Command):
+    NAME, ICON, MENU = "Cyclidic_FemAnalysis", "Net", "FEM analysis of the net"
+    TIP = ("FreeCAD FEM objects for the selected net's shell: concrete, 80 mm, self-weight, both u sides pinned "
+           "(edit them in the FEM workbench), a Gmsh mesh and the CalculiX solver; mesh and run it there")
+
+    def run(self, doc):
+        nets = [o for o in FreeCADGui.Selection.getSelection() if _type(o) == "Cyclidic::Net"]
+        if not nets:
+            FreeCAD.Console.PrintError(f"{self.MENU}: select a cyclidic net first\n")
+            return
+        for n in nets:
+            mesh = n.Proxy.quad_mesh(n)
+            g = getattr(mesh, "grid", None)
+            sides = [] if g is None or g.closed_u else ["u_min", "u_max"]
+            sups = [{"grid": sides, "fix": ["ux", "uy", "uz"]}] if sides else []
+            fem = make.make_fem_analysis(n, supports=sups)
+            FreeCAD.Console.PrintMessage(
+                f"{n.Label}: FEM analysis {fem['analysis'].Label} ({'pinned ' + ', '.join(sides) if sides else 'no supports: add them'}); "
+                f"mesh {fem['mesh'].Label} with Gmsh, then run {fem['solver'].Label}\n")
+
+
 COMMANDS = ([_primitive_command(k) for k in PRIMITIVES]
             + [CommandMeshFromFile, CommandMobius, CommandNet, CommandNetFromFace, CommandCrease, CommandFair,
                _fab_command("Panels", make.make_panels, "Planar panels along the curvature lines of the selected net"),
                _fab_command("Beams", make.make_beams, "Torsion-free planar beams on the panel edges"),
                _fab_command("Members", make.make_members, "Curved members along the net's arcs"),
-               CommandExportStep, CommandImportStep])
+               CommandExportStep, CommandImportStep, CommandFemAnalysis])
 MESH_COMMANDS = [c.NAME for c in COMMANDS[:len(PRIMITIVES) + 1]]
 NET_COMMANDS = ["Cyclidic_Mobius", "Cyclidic_Net", "Cyclidic_NetFromFace", "Cyclidic_Crease", "Cyclidic_Fair"]
-FAB_COMMANDS = ["Cyclidic_Panels", "Cyclidic_Beams", "Cyclidic_Members", "Cyclidic_ExportStep", "Cyclidic_ImportStep"]
+FAB_COMMANDS = ["Cyclidic_Panels", "Cyclidic_Beams", "Cyclidic_Members", "Cyclidic_ExportStep", "Cyclidic_ImportStep",
+                "Cyclidic_FemAnalysis"]
 
 _registered = False
 
