@@ -465,6 +465,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         raise CyclidicInputError(f"--unit must be m or mm, got {out_unit!r}", parameter="unit")
     factor = UNIT_METRES[in_unit] / UNIT_METRES[out_unit]   # model coordinates -> output unit
     _check_out_dir(out_dir, opts.out)
+    from .parallel import jobs_count
+    jobs = jobs_count(opts.jobs)
     check_targets([os.path.join(out_dir, f"{name}.{e}") for e in _outputs(opts.formats, src)])
     with T("net"):
         net, frame_info = make_net(spec, opts.fair, opts.tol)
@@ -495,6 +497,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         if bad:
             raise CyclidicInputError(f"--preview writes the picture and the report only, not {', '.join(bad)}",
                                      parameter="preview")
+        report.update({"panels": 0, "beams": 0, "members": 0, "nodes": 0, "max_panel_planarity": 0.0,
+                       "max_node_torsion_rad": 0.0, "max_offset_error": 0.0})
         if panels != "none":
             from ..fabrication import panel_layout
             counts, target = panels
@@ -540,7 +544,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         needs_occ = any(f in fmts for f in ("step", "brep", "glb", "stl"))
         report["step_valid"] = None
         if needs_occ:
-            model = _occ_model(net, fab, name, T, report, progress_stream, capping)
+            model = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs, opts.full_check)
             if "step" in fmts:
                 from ..occ import export_step
                 with T("step"), status("writing STEP", progress_stream):
@@ -551,7 +555,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                     with open(os.path.join(tmp, "names.json"), "w", encoding="utf-8") as fh:
                         json.dump(sorted(step_product_names(model)), fh)
                     checker = _StepCheck(path("step"), _count_faces(model.compound()), len(net.patches),
-                                         os.path.join(tmp, "names.json"))
+                                         os.path.join(tmp, "names.json"), full=opts.full_check)
                 report["step_bytes"] = os.path.getsize(path("step"))
             if "brep" in fmts:
                 from ..occ import export_brep
@@ -622,6 +626,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                 report["step_valid"], report["step_faces"] = checker.result()
                 d = checker.details
                 report["step_check"] = {k: d.get(k, []) for k in ("syntax", "names_missing", "names_unexpected")}
+                report["step_check"].update({k: d[k] for k in ("solids", "solids_checked", "surface_faces") if k in d})
             checker = None
         report["files"] = [f"{name}.{e}" for e in written] + [f"{name}.report.json"]
         report["timings_s"] = {**src.timings, **T.t, "total": time.perf_counter() - t_all
@@ -745,7 +750,7 @@ def _staging(out_dir: str, name: str):
         raise
 
 
-def _occ_model(net, fab, name, T, report, stream, capping=None):
+def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, full_check: bool = False):
     from ..occ import Group, Model, build_shell
     with T("shell"), status("building faces", stream):
         shell = build_shell(net)
@@ -786,24 +791,27 @@ def _occ_model(net, fab, name, T, report, stream, capping=None):
                     shapes.append(fn(obj, i))
                     bar.advance()
                 groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names)))
-        with T("solid_check"), Progress("checking", total, stream=stream) as bar:
-            for g in groups[n_surface:]:
-                for s in g.shapes:
-                    invalid += not S.is_valid(s)
-                    bar.advance()
+        from .parallel import check_solids, solid_sample  # issue 17: a stated sample, over a pool
+        n_check = sum(len(solid_sample(len(o), g, full_check)) for g, o, _ in items)
+        with T("solid_check"), Progress("checking", n_check, stream=stream) as bar:
+            chk = check_solids(items, jobs, full_check, {g.name: g.shapes for g in groups[n_surface:]}, bar)
+        invalid += len(chk["invalid"])
         report["invalid_solids"] = int(invalid)
+        report["solid_check"] = {"checked": chk["checked"], "total": chk["total"], "full": chk["full"],
+                                 "jobs": chk["jobs"], "invalid": [f"{g}[{i}]" for g, i in chk["invalid"][:20]]}
     return Model(name, groups)
 
 
 class _StepCheck:
     """:mod:`cyclidic_cad.cli.stepcheck` on a file, in a child process."""
 
-    def __init__(self, path, expected_faces: int, surface_faces: int, names_file: str | None = None):
+    def __init__(self, path, expected_faces: int, surface_faces: int, names_file: str | None = None,
+                 full: bool = False):
         import subprocess
         import sys
         self.expected = int(expected_faces)
         self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", path, str(int(surface_faces))]
-                                     + ([names_file] if names_file else []),
+                                     + ([names_file] if names_file else ["-"]) + (["--full"] if full else []),
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                      preexec_fn=child_dies_with_parent,
                                      cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))

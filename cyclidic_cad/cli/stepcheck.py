@@ -1,14 +1,21 @@
-"""Re-read a written STEP file and say whether it is sound, cheaply.
+"""Re-read a written STEP file and say whether it is sound, at a fraction of the cost of writing it.
 
-The whole file is parsed (so a truncated or malformed file fails), every face entity is counted,
-and the ``surface`` group (the exact cyclide faces) is transferred and checked with
-``BRepCheck_Analyzer`` (:func:`cyclidic_cad.occ.step.check_step`); the fabrication solids, which
-were checked before writing, are not transferred again.
+:func:`check_structure` (the build's check, issue 17): a structural parse of the whole file in
+numpy (:class:`StepStructure`: header and trailer, every entity ``#id = ...;`` with a unique id and
+one terminating ``;``, parentheses balanced in each, every reference outside string literals
+resolving, the ``ADVANCED_FACE`` count, the product names), then OCCT's reader and
+``BRepCheck_Analyzer`` on a file holding, verbatim, only the entities of the surface (the shell
+models of the B-spline faces: its face count must be the number of patches) and of a sample of
+the solids (:func:`sample_rule`: :data:`SAMPLE_SOLIDS` evenly spaced in the file's order, first
+and last included); ``--full``: every solid.  About 6 s of CPU for a 146 MB, 2.2-million-entity
+file here, where OCCT's own parse alone takes 8.5 s.  :func:`check_step` is the previous check
+(OCCT parses the whole file and transfers the ``surface`` group).
 
-Run as ``python -m cyclidic_cad.cli.stepcheck FILE SURFACE_FACES [NAMES.json]`` it prints one
-JSON line ``{"read": bool, "valid": bool, "faces": int, "surface_faces": int, "syntax": [...],
-"names_missing": [...], "names_unexpected": [...]}``: the build runs it in a second process while
-it writes the other formats.  ``valid`` also needs no message of the reader on the text and, with
+Run as ``python -m cyclidic_cad.cli.stepcheck FILE SURFACE_FACES [NAMES.json|-] [--full]`` it
+prints one JSON line ``{"read": bool, "valid": bool, "faces": int, "surface_faces": int,
+"solids": int, "solids_checked": int, "syntax": [...], "names_missing": [...],
+"names_unexpected": [...]}``: the build runs it in a second process while it writes the other
+formats.  ``valid`` also needs no structural problem and no message of OCCT's reader and, with
 ``NAMES.json`` (a list), exactly those product names in the file.
 """
 from __future__ import annotations
@@ -16,7 +23,9 @@ from __future__ import annotations
 import json
 import sys
 
-__all__ = ["check_step"]
+import numpy as np
+
+__all__ = ["check_step", "check_structure", "StepStructure", "sample_rule", "SAMPLE_SOLIDS"]
 
 
 def check_step(path, surface_faces: int | None = None, names=None) -> dict:
@@ -27,10 +36,256 @@ def check_step(path, surface_faces: int | None = None, names=None) -> dict:
             "syntax": c.syntax[:10], "names_missing": c.names_missing[:10], "names_unexpected": c.names_unexpected[:10]}
 
 
+# ---------------------------------------------------------------------- structural parse
+_DIGITS = 12
+
+
+def _decode(raw: bytes) -> str:
+    """A STEP string literal's content (between the apostrophes) as text: ``''`` and ``\\\\``,
+    ``\\X2\\ hhhh... \\X0\\`` and ``\\X4\\`` (UTF-16/UTF-32 hex), ``\\X\\hh`` (ISO 8859-1), raw UTF-8."""
+    import re
+    s = raw.decode("utf-8", errors="replace")
+
+    def x2(m):
+        h, k = m.group(2), 4 if m.group(1) == "2" else 8
+        return "".join(chr(int(h[i:i + k], 16)) for i in range(0, len(h), k))
+    s = re.sub(r"\\X([24])\\([0-9A-Fa-f]*)\\X0\\", x2, s)
+    s = re.sub(r"\\X\\([0-9A-Fa-f]{2})", lambda m: chr(int(m.group(1), 16)), s)
+    return s.replace("''", "'").replace("\\\\", "\\")
+
+
+class StepStructure:
+    """A whole-file structural parse of a STEP file (numpy over the bytes, no OCCT): every
+    entity ``#id = ...;`` of the DATA section with a unique id, every reference ``#k`` outside
+    string literals resolving to an entity, parentheses balanced in every entity, exactly one
+    terminating ``;`` per entity, the header and trailer present.  ``problems``: what is wrong
+    (the first few of each kind); ``types(name)``: entity indices whose type is ``name``;
+    ``closure(indices)``: every entity they reach; ``text(indices)``: their text, verbatim."""
+
+    def __init__(self, path):
+        with open(path, "rb") as fh:
+            self.raw = raw = fh.read()
+        d = self.data = np.frombuffer(raw, dtype=np.uint8)
+        self.problems = problems = []
+        if not raw.startswith(b"ISO-10303-21;"):
+            problems.append("no ISO-10303-21 start")
+        ds = raw.find(b"\nDATA;\n")
+        de = raw.rfind(b"\nENDSEC;", max(ds, 0))
+        if ds < 0 or de < 0 or not raw[-256:].rstrip().endswith(b"END-ISO-10303-21;"):
+            problems.append("no DATA section or no END-ISO-10303-21 trailer")
+            ds, de = max(ds, 0), len(raw) if de < 0 else de
+        self.header = raw[:ds + 7]
+        body = d[:de + 1]
+        quotes = np.flatnonzero(body == 39)
+
+        def outside(value):
+            p = np.flatnonzero(body == value)
+            p = p[p > ds]
+            return p[(np.searchsorted(quotes, p) & 1) == 0]
+        h = outside(35)
+        L = len(d)
+        # entity numbers after every '#', digit by digit over the ones still reading digits
+        num = np.zeros(len(h), np.int64)
+        nd = np.zeros(len(h), np.int64)
+        act = np.arange(len(h))
+        for k in range(_DIGITS):
+            c = d[np.minimum(h[act] + 1 + k, L - 1)]
+            isd = (c >= 48) & (c <= 57)
+            act = act[isd]
+            if not len(act):
+                break
+            num[act] = num[act] * 10 + (c[isd] - 48)
+            nd[act] += 1
+        if np.any(nd == 0):
+            problems.append(f"{int(np.sum(nd == 0))} '#' not followed by an entity number (first at byte "
+                            f"{int(h[nd == 0][0])})")
+        after = np.minimum(h + 1 + nd, L - 3)
+        is_def = d[h - 1] == 10
+        is_def[is_def] = ((d[after[is_def]] == 32) & (d[after[is_def] + 1] == 61) & (d[after[is_def] + 2] == 32)) | (
+            d[after[is_def]] == 61)
+        self.pos = h[is_def]
+        self.ids = num[is_def]
+        self.type_at = np.where(d[after[is_def]] == 61, after[is_def] + 1, after[is_def] + 3)
+        n = len(self.pos)
+        if n and np.all(self.ids[1:] > self.ids[:-1]):  # OCCT numbers entities in order
+            order, sid = np.arange(n), self.ids
+        else:
+            order = np.argsort(self.ids, kind="stable")
+            sid = self.ids[order]
+            if np.any(sid[1:] == sid[:-1]):
+                problems.append("duplicate entity ids")
+        refs = num[~is_def]
+        j = np.minimum(np.searchsorted(sid, refs), max(n - 1, 0))
+        ok = (sid[j] == refs) if n else np.zeros(len(refs), bool)
+        if not ok.all():
+            problems.append(f"{int((~ok).sum())} references to no entity (first #{int(refs[~ok][0])})")
+        self.ref_src = (np.cumsum(is_def) - 1)[~is_def]
+        self.ref_dst = order[j]
+        if np.any(self.ref_src < 0):
+            problems.append("a reference before the first entity")
+        semi = outside(59)
+        bounds = np.r_[self.pos, de]
+        first_semi = np.searchsorted(semi, bounds)
+        per = np.diff(first_semi)
+        if n and not np.all(per == 1):
+            problems.append(f"{int(np.sum(per != 1))} entities not terminated by exactly one ';' (first #"
+                            f"{int(self.ids[per != 1][0])})")
+        self.end = semi[np.minimum(first_semi[:-1], len(semi) - 1)] if len(semi) else self.pos
+        bal = np.diff(np.searchsorted(outside(40), bounds)) - np.diff(np.searchsorted(outside(41), bounds))
+        if np.any(bal != 0):
+            problems.append(f"{int(np.sum(bal != 0))} entities with unbalanced parentheses (first #"
+                            f"{int(self.ids[bal != 0][0])})")
+        self.entities = n
+
+    def types(self, name: str) -> np.ndarray:
+        """Indices of the entities of type ``name`` (a simple entity: ``NAME(``)."""
+        cache = self.__dict__.setdefault("_types", {})
+        if name not in cache:
+            cand, d, last = np.arange(self.entities), self.data, len(self.data) - 1
+            for i, c in enumerate(name.encode() + b"("):  # narrowed character by character
+                cand = cand[d[np.minimum(self.type_at[cand] + i, last)] == c]
+            cache[name] = cand
+        return cache[name]
+
+    def count(self, name: str) -> int:
+        return len(self.types(name))
+
+    def _csr(self):
+        if not hasattr(self, "_indptr"):
+            o = np.argsort(self.ref_src, kind="stable")
+            self._adj = self.ref_dst[o]
+            self._indptr = np.searchsorted(self.ref_src[o], np.arange(self.entities + 1))
+        return self._indptr, self._adj
+
+    def closure(self, seeds) -> np.ndarray:
+        """Sorted indices of ``seeds`` and every entity they reference, directly or not."""
+        indptr, adj = self._csr()
+        seen = np.zeros(self.entities, bool)
+        front = np.unique(np.asarray(seeds, dtype=np.int64))
+        seen[front] = True
+        while len(front):
+            a, b = indptr[front], indptr[front + 1]
+            cnt = b - a
+            if not cnt.sum():
+                break
+            flat = np.repeat(a - np.cumsum(np.r_[0, cnt[:-1]]), cnt) + np.arange(cnt.sum())
+            nxt = np.unique(adj[flat])
+            front = nxt[~seen[nxt]]
+            seen[front] = True
+        return np.flatnonzero(seen)
+
+    def referrers(self, targets) -> np.ndarray:
+        """Indices of the entities referencing any of ``targets``."""
+        hit = np.isin(self.ref_dst, np.asarray(targets))
+        return np.unique(self.ref_src[hit])
+
+    def text(self, indices) -> bytes:
+        """The entities' text exactly as in the file, one after the other."""
+        raw, pos, end = self.raw, self.pos, self.end
+        return b"\n".join(raw[pos[i]:end[i] + 1] for i in indices)
+
+    def product_names(self) -> list:
+        import re
+        out = []
+        pat = re.compile(rb"PRODUCT\s*\(\s*'((?:[^']|'')*)'", re.S)
+        for i in self.types("PRODUCT"):
+            m = pat.match(self.raw, int(self.type_at[i]))
+            out.append(_decode(m.group(1)) if m else "")
+        return out
+
+
+#: solids of the written file transferred and checked by OCCT in the default check: at most
+#: this many, evenly spaced in the file's order (the first and the last always)
+SAMPLE_SOLIDS = 48
+_SURFACE_TYPES = ("B_SPLINE_SURFACE_WITH_KNOTS",)
+
+
+def _surface_roots(st: StepStructure) -> np.ndarray:
+    """The shell-based surface models and solids holding B-spline faces (the cyclide patches):
+    three levels up from the B-spline surfaces (surface <- face <- shell <- model)."""
+    spl = np.flatnonzero(st.data[np.minimum(st.type_at, len(st.data) - 1)] == 40)  # complex entities
+    spl = np.union1d(spl, np.concatenate([st.types(t) for t in _SURFACE_TYPES]))
+    if not len(spl):
+        return spl
+    up = st.referrers(st.referrers(st.referrers(spl)))
+    keep = np.union1d(st.types("SHELL_BASED_SURFACE_MODEL"), st.types("MANIFOLD_SOLID_BREP"))
+    return np.intersect1d(up, keep)
+
+
+def sample_rule(n: int, k: int = SAMPLE_SOLIDS) -> np.ndarray:
+    """Ranks ``0..n-1`` of the solids the default check looks at: ``k`` evenly spaced ones
+    (``round(i (n - 1) / (k - 1))``), so the first and the last; all of them when ``n <= k``."""
+    if n <= k:
+        return np.arange(n)
+    return np.unique(np.round(np.arange(k) * (n - 1) / (k - 1)).astype(np.int64))
+
+
+def check_structure(path, surface_faces: int | None = None, names=None, sample: int | None = SAMPLE_SOLIDS,
+                    workdir=None) -> dict:
+    """The default check of a written STEP file: :class:`StepStructure` over the whole file
+    (syntax, references, termination, ``ADVANCED_FACE`` count, product names), then OCCT
+    (``STEPControl_Reader`` and ``BRepCheck_Analyzer``) on a file holding, verbatim, only the
+    entities of the surface (every B-spline face's shell model) and of a sample of the solids
+    (:func:`sample_rule`; ``sample=None``: every solid).  Same keys as :func:`check_step`."""
+    import os
+    import tempfile
+    out = {"read": False, "valid": False, "faces": 0, "surface_faces": 0, "syntax": [], "names_missing": [],
+           "names_unexpected": [], "solids_checked": 0, "solids": 0}
+    try:
+        st = StepStructure(path)
+    except OSError as err:
+        out["syntax"] = [f"fail: {err}"]
+        return out
+    out["read"] = True
+    out["syntax"] = [f"fail: {p}" for p in st.problems][:10]
+    out["faces"] = st.count("ADVANCED_FACE")
+    if names is not None:
+        have, want = set(st.product_names()), {str(n) for n in names}
+        out["names_missing"], out["names_unexpected"] = sorted(want - have)[:10], sorted(have - want)[:10]
+    if st.problems:
+        return out
+    surf = _surface_roots(st)
+    solids = np.setdiff1d(st.types("MANIFOLD_SOLID_BREP"), surf)
+    picked = solids if sample is None else solids[sample_rule(len(solids), sample)]
+    out["solids"], out["solids_checked"] = int(len(solids)), int(len(picked))
+    seeds = np.union1d(surf, picked)
+    keep = st.closure(seeds)
+    out["surface_faces"] = int(np.isin(st.closure(surf), st.types("ADVANCED_FACE")).sum()) if len(surf) else 0
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.STEPControl import STEPControl_Reader
+    from ..occ.export import quiet_messages
+    from ..occ.step import reader_messages
+    fd, sub = tempfile.mkstemp(suffix=".step", dir=workdir)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(st.header + st.text(keep) + b"\nENDSEC;\nEND-ISO-10303-21;\n")
+        valid = True
+        with quiet_messages():
+            reader = STEPControl_Reader()
+            if reader.ReadFile(sub) != IFSelect_RetDone:
+                out["syntax"].append("fail: OCCT could not read the sampled entities")
+                return out
+            out["syntax"] += reader_messages(reader.StepModel())[:10]
+            rank = np.searchsorted(keep, seeds) + 1  # entity numbers of the sub-file: its order
+            for r in rank:
+                n0 = reader.NbShapes()
+                ok = bool(reader.TransferOne(int(r))) and reader.NbShapes() > n0
+                valid = valid and ok and BRepCheck_Analyzer(reader.Shape(reader.NbShapes())).IsValid()
+        out["valid"] = bool(valid and len(seeds) and not out["syntax"] and not out["names_missing"]
+                            and not out["names_unexpected"]
+                            and (surface_faces is None or out["surface_faces"] == int(surface_faces)))
+    finally:
+        os.unlink(sub)
+    return out
+
+
 if __name__ == "__main__":
-    n = int(sys.argv[2]) if len(sys.argv) > 2 and sys.argv[2] != "-" else None
+    args = [a for a in sys.argv[1:] if a != "--full"]
+    n = int(args[1]) if len(args) > 1 and args[1] != "-" else None
     names = None
-    if len(sys.argv) > 3:
-        with open(sys.argv[3], encoding="utf-8") as fh:
+    if len(args) > 2 and args[2] != "-":
+        with open(args[2], encoding="utf-8") as fh:
             names = json.load(fh)
-    sys.stdout.write(json.dumps(check_step(sys.argv[1], n, names)) + "\n")
+    res = check_structure(args[0], n, names, sample=None if "--full" in sys.argv[1:] else SAMPLE_SOLIDS)
+    sys.stdout.write(json.dumps(res) + "\n")

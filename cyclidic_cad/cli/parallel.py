@@ -1,0 +1,97 @@
+"""Per-solid stages over a process pool (issue 17): which solids a build checks, and checking them.
+
+OCCT shapes do not pickle cheaply, so the workers never receive shapes: they are forked from the
+build (sharing its fabrication model, copy-on-write) and rebuild each solid they check from its
+numpy description with the same deterministic builder (:mod:`cyclidic_cad.occ.solids`), then
+run ``BRepCheck_Analyzer`` on it.  The result (the sorted list of invalid solids) does not depend
+on the number of workers.  The solids written to STEP are built once, in the build's process.
+
+Which solids are checked (:func:`solid_sample`): every solid with ``--full-check``; otherwise in
+each group every :data:`PLANAR_STRIDE`-th panel or beam (flat faces from one routine, whose
+planarity and closure the fabrication model measured in numpy) and every
+:data:`CURVED_STRIDE`-th member or node, counted from the first, and always the last.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..errors import CyclidicInputError
+
+__all__ = ["jobs_count", "solid_sample", "check_solids", "PLANAR_STRIDE", "CURVED_STRIDE"]
+
+PLANAR_STRIDE = 16
+CURVED_STRIDE = 4
+#: fewer solids than this are checked in the build's own process (no pool)
+MIN_PARALLEL = 256
+
+
+def jobs_count(jobs) -> int:
+    """Worker processes for ``--jobs`` (None: every core this process may run on)."""
+    if jobs is None:
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except (AttributeError, OSError):
+            return max(1, os.cpu_count() or 1)
+    if int(jobs) < 1:
+        raise CyclidicInputError(f"--jobs must be at least 1, got {jobs}", parameter="jobs")
+    return int(jobs)
+
+
+def solid_sample(n: int, group: str, full: bool = False) -> np.ndarray:
+    """Indices ``0..n-1`` of the solids of ``group`` the build checks (see the module docstring)."""
+    if full or n == 0:
+        return np.arange(n)
+    stride = PLANAR_STRIDE if group in ("panels", "beams") else CURVED_STRIDE
+    return np.union1d(np.arange(0, n, stride), [n - 1])
+
+
+_WORK: dict = {}
+
+
+def _check_chunk(task):
+    group, idx = task
+    from ..occ.solids import is_valid
+    obj, fn = _WORK[group]
+    return group, [int(i) for i in idx if not is_valid(fn(obj, int(i)))], len(idx)
+
+
+def check_solids(items, jobs: int = 1, full: bool = False, shapes: dict | None = None, progress=None) -> dict:
+    """Check the solids of ``items: [(group, description, builder)]`` (``builder(description, i)``
+    -> shape) picked by :func:`solid_sample`.  ``shapes``: ``{group: [built shapes]}``, checked
+    directly when the work stays in this process (``jobs == 1`` or little to do).  Returns
+    ``{"checked": int, "total": int, "invalid": [(group, index), ...] (sorted), "full": bool,
+    "jobs": int}``."""
+    from ..occ.solids import is_valid
+    picks = [(g, obj, fn, solid_sample(len(obj), g, full)) for g, obj, fn in items]
+    checked = int(sum(len(p) for *_, p in picks))
+    invalid = []
+    workers = jobs if checked >= MIN_PARALLEL else 1
+    if workers <= 1:
+        for g, obj, fn, idx in picks:
+            built = (shapes or {}).get(g)
+            for i in idx:
+                s = built[i] if built is not None else fn(obj, int(i))
+                if not is_valid(s):
+                    invalid.append((g, int(i)))
+                if progress is not None:
+                    progress.advance()
+    else:
+        import multiprocessing as mp
+        _WORK.clear()
+        _WORK.update({g: (obj, fn) for g, obj, fn, _ in picks})
+        tasks = [(g, chunk) for g, _, _, idx in picks for chunk in np.array_split(idx, max(1, len(idx) // 64))
+                 if len(chunk)]
+        try:
+            with mp.get_context("fork").Pool(workers) as pool:
+                for g, bad, n in pool.imap_unordered(_check_chunk, tasks):
+                    invalid += [(g, i) for i in bad]
+                    if progress is not None:
+                        progress.advance(n)
+        finally:
+            _WORK.clear()
+        order = {g: k for k, (g, *_rest) in enumerate(picks)}
+        invalid.sort(key=lambda gi: (order[gi[0]], gi[1]))
+    return {"checked": checked, "total": int(sum(len(o) for _, o, _ in items)), "invalid": invalid,
+            "full": bool(full), "jobs": int(workers)}

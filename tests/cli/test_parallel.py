@@ -1,0 +1,166 @@
+"""Issue 17: the per-solid checks over a process pool give the serial result; the sampled STEP
+check passes sound files and fails broken ones; ``--jobs``, ``--preview`` and ``--full-check``."""
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from cyclidic_cad import CyclidicNet, primitives
+from cyclidic_cad.cli import main
+from cyclidic_cad.cli.parallel import check_solids, jobs_count, solid_sample
+from cyclidic_cad.cli.stepcheck import StepStructure, check_structure, sample_rule
+from cyclidic_cad.errors import CyclidicInputError
+from cyclidic_cad.fabrication import FabricationSpec, fabricate
+from cyclidic_cad.mesh_io import write_json
+from cyclidic_cad.occ import build_shell, export_step
+from cyclidic_cad.occ import solids as S
+
+
+@pytest.fixture(scope="module")
+def fab():
+    net = CyclidicNet.natural(primitives.torus(R=3, r=1, nu=6, nv=4, u_range=(0, 2), v_range=(0, 2)))
+    return fabricate(net, FabricationSpec(counts=2))
+
+
+def _broken(obj, i):
+    """The planar solid ``i``, except solids 5 and 17: a solid made of one face of solid 0 (open,
+    so BRepCheck_Analyzer refuses it)."""
+    if i not in (5, 17):
+        return S.planar_solid(obj, i)
+    from OCP.BRep import BRep_Builder
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS, TopoDS_Shell, TopoDS_Solid
+    B = BRep_Builder()
+    sh, so = TopoDS_Shell(), TopoDS_Solid()
+    B.MakeShell(sh)
+    B.Add(sh, TopoDS.Face_s(TopExp_Explorer(S.planar_solid(obj, 0), TopAbs_FACE).Current()))
+    B.MakeSolid(so)
+    B.Add(so, sh)
+    return so
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_pool_and_serial_find_the_same_invalid_solids(fab, jobs, monkeypatch):
+    import cyclidic_cad.cli.parallel as P
+    monkeypatch.setattr(P, "MIN_PARALLEL", 1)  # use the pool even for this small model
+    items = [("beams", fab.beams, _broken), ("panels", fab.panels, S.planar_solid)]
+    r = check_solids(items, jobs=jobs, full=True)
+    assert r["jobs"] == jobs and r["checked"] == r["total"] == len(fab.beams) + len(fab.panels)
+    assert r["invalid"] == [("beams", 5), ("beams", 17)]
+    sampled = check_solids(items, jobs=jobs, full=False)
+    beams_picked = solid_sample(len(fab.beams), "beams")
+    assert sampled["invalid"] == [("beams", i) for i in (5, 17) if i in beams_picked]
+
+
+def test_sample_rule():
+    assert list(solid_sample(40, "panels")) == [0, 16, 32, 39]
+    assert list(solid_sample(9, "members")) == [0, 4, 8]
+    assert list(solid_sample(5, "beams", full=True)) == [0, 1, 2, 3, 4]
+    r = sample_rule(1000, 48)
+    assert len(r) == 48 and r[0] == 0 and r[-1] == 999 and np.all(np.diff(r) > 0)
+    assert list(sample_rule(3, 48)) == [0, 1, 2]
+
+
+def test_jobs_count():
+    assert jobs_count(None) >= 1 and jobs_count(3) == 3
+    with pytest.raises(CyclidicInputError):
+        jobs_count(0)
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory, fab):
+    """A STEP file of the torus piece's surface (24 faces), panels and beams."""
+    from cyclidic_cad.occ import Group, Model
+    shell = build_shell(CyclidicNet.natural(primitives.torus(R=3, r=1, nu=6, nv=4, u_range=(0, 2), v_range=(0, 2))))
+    groups = list(shell.groups()) + [Group("panels", S.planar_solids(fab.panels), names=list(fab.panels.names)),
+                                     Group("beams", S.planar_solids(fab.beams), names=list(fab.beams.names))]
+    p = tmp_path_factory.mktemp("step") / "m.step"
+    export_step(p, Model("m", groups))
+    return p, 24, len(fab.panels) + len(fab.beams)
+
+
+def test_structure_of_a_sound_file(written):
+    p, faces, solids = written
+    st = StepStructure(p)
+    assert st.problems == []
+    text = p.read_text(encoding="utf-8")
+    # independent counts from the text: entity lines, faces, solids
+    assert st.entities == len(re.findall(r"^#\d+ = ", text, re.M))
+    assert st.count("ADVANCED_FACE") == text.count("= ADVANCED_FACE(")
+    assert st.count("MANIFOLD_SOLID_BREP") == solids
+    r = check_structure(p, faces, names=None, sample=None)
+    assert r["valid"] and r["surface_faces"] == faces and r["solids"] == r["solids_checked"] == solids
+    r = check_structure(p, faces)
+    assert r["valid"] and r["solids_checked"] == min(solids, 48)
+    assert not check_structure(p, faces + 1)["valid"]  # a surface face count that does not match
+
+
+@pytest.mark.parametrize("damage", ["truncate", "dangling", "paren", "semicolon", "name"])
+def test_broken_files_fail(tmp_path, fab, written, damage):
+    src, faces, _ = written
+    text = src.read_text(encoding="utf-8")
+    p = tmp_path / "broken.step"
+    if damage == "truncate":
+        text = text[: len(text) // 2]
+    elif damage == "dangling":  # a reference to an entity that is not in the file
+        text = re.sub(r"(ADVANCED_FACE\('',\(#)\d+", r"\g<1>99999999", text, count=1)
+    elif damage == "paren":
+        text = text.replace("= CARTESIAN_POINT('',(", "= CARTESIAN_POINT('',((", 1)
+    elif damage == "semicolon":
+        text = re.sub(r"(\n#\d+ = DIRECTION\([^;]*);", r"\1", text, count=1)
+    else:
+        assert "PRODUCT('m'" in text
+        text = text.replace("PRODUCT('m'", "PRODUCT('n'", 1)
+    p.write_text(text, encoding="utf-8")
+    r = check_structure(p, faces, names=["m", "surface", "panels", "beams"] + list(fab.panels.names)
+                        + list(fab.beams.names))
+    assert not r["valid"]
+    assert r["syntax"] or r["names_missing"] or r["names_unexpected"]
+
+
+def _grid_net(tmp_path):
+    m = primitives.cone(r0=10.0, r1=4.0, height=8.0, nu=8, nv=3, u_range=(0.0, 1.5 * np.pi))
+    p = tmp_path / "cone.json"
+    write_json(p, m, CyclidicNet.natural(m).frame)
+    return p
+
+
+def _entity_types(path):
+    text = open(path, encoding="utf-8").read()
+    return sorted(re.findall(r"^#\d+ = ([A-Z_0-9]+|\()", text, re.M))
+
+
+def test_cli_jobs_one_and_two_give_the_same_model(tmp_path):
+    src = _grid_net(tmp_path)
+    reps = []
+    for j in (1, 2):
+        out = tmp_path / f"j{j}"
+        assert main(["build", str(src), "--out", str(out), "--jobs", str(j), "--full-check", "-q"]) == 0
+        reps.append(json.loads((out / "cone.report.json").read_text()))
+    a, b = reps
+    assert a["step_valid"] is True and b["step_valid"] is True
+    assert a["invalid_solids"] == b["invalid_solids"] == 0
+    assert a["solid_check"]["checked"] == a["solid_check"]["total"] == a["panels"] + a["beams"] + a["members"]
+    assert {k: a["solid_check"][k] for k in ("checked", "total", "invalid")} == \
+        {k: b["solid_check"][k] for k in ("checked", "total", "invalid")}
+    for k in ("panels", "beams", "members", "step_faces"):
+        assert a[k] == b[k]
+    # the same entities (OCCT orders some styles differently from run to run) and part names
+    assert _entity_types(tmp_path / "j1" / "cone.step") == _entity_types(tmp_path / "j2" / "cone.step")
+    names = [sorted(StepStructure(tmp_path / f"j{j}" / "cone.step").product_names()) for j in (1, 2)]
+    assert names[0] == names[1] and "panel_p0_u0_v0" in names[0]
+
+
+def test_cli_preview_writes_picture_and_report_only(tmp_path):
+    src = _grid_net(tmp_path)
+    out = tmp_path / "pv"
+    assert main(["build", str(src), "--out", str(out), "--preview", "-q"]) == 0
+    assert sorted(x.name for x in out.iterdir()) == ["cone.png", "cone.report.json"]
+    rep = json.loads((out / "cone.report.json").read_text())
+    assert rep["preview"] is True and rep["panels"] == 24 * 4 and rep["beams"] == 0
+    assert rep["max_panel_planarity"] < 1e-9 and "solids" not in rep["timings_s"]
+    assert main(["build", str(src), "--out", str(out), "--preview", "--format", "step", "-q"]) == 2
