@@ -75,13 +75,15 @@ class StepStructure:
             problems.append("no DATA section or no END-ISO-10303-21 trailer")
             ds, de = max(ds, 0), len(raw) if de < 0 else de
         self.header = raw[:ds + 7]
-        body = d[:de + 1]
-        quotes = np.flatnonzero(body == 39)
+        body = d[ds:de + 1]
+        # 1 inside string literals (from an opening apostrophe to before the closing one; the
+        # doubled apostrophe of an escaped one closes and reopens): a running XOR of apostrophes
+        code = np.bitwise_xor.accumulate((body == 39).view(np.uint8))
+        code[code == 1] = 255   # inside a string: matches no character below
+        np.copyto(code, body, where=code == 0)
 
         def outside(value):
-            p = np.flatnonzero(body == value)
-            p = p[p > ds]
-            return p[(np.searchsorted(quotes, p) & 1) == 0]
+            return np.flatnonzero(code == value) + ds
         h = outside(35)
         L = len(d)
         # entity numbers after every '#', digit by digit over the ones still reading digits
