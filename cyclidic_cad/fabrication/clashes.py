@@ -191,4 +191,23 @@ def separated(model, index: SolidIndex, pairs, eps: float) -> np.ndarray:
                 if arc_extreme(ms.profile[j], C, Ax, st, 0.0, top, pl[:3], -1.0) - pl[3] >= -eps:
                     out[q] = True
                     break
+        # two members: an end (meridian) plane of one with the other on its outer side (members
+        # running through a net vertex share that plane)
+        sel = np.nonzero((kind[pairs[:, 0]] == "members") & (kind[pairs[:, 1]] == "members"))[0]
+        for q in sel:
+            a, b = (int(index.local[x]) for x in pairs[q])
+            for x, y in ((a, b), (b, a)):
+                C, Ax = ms.axis_point[y], ms.axis_dir[y]
+                if ms.angle[y] == 0.0:
+                    L = float(np.linalg.norm(ms.extrusion[y]))
+                    st, top = ms.extrusion[y] / L, L
+                else:
+                    st, top = None, float(ms.angle[y])
+                for face in ms.surfaces[x][:2]:
+                    n = np.asarray(face["normal"], dtype=float)
+                    if arc_extreme(ms.profile[y], C, Ax, st, 0.0, top, n, -1.0) - n @ face["point"] >= -eps:
+                        out[q] = True
+                        break
+                if out[q]:
+                    break
     return out
