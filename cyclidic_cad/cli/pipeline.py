@@ -531,8 +531,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         report["max_circularity_error"] = max(report["max_circularity_error"], fr.worst_panel_circularity)
     else:
         report.update({"panels": 0, "beams": 0, "members": 0, "nodes": 0, "max_panel_planarity": 0.0,
-                       "max_node_torsion_rad": 0.0, "max_offset_error": 0.0,
-                       **{k: report[k] for k in ("panels", "max_panel_planarity") if k in report}})
+                       "max_node_torsion_rad": 0.0, "max_offset_error": 0.0})
     fmts = ("png",) if opts.preview else tuple(opts.formats)
     written = []
     checker = None
