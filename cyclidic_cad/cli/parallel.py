@@ -1,9 +1,10 @@
 """Per-solid stages over a process pool (issue 17): which solids a build checks, and checking them.
 
-OCCT shapes do not pickle cheaply, so the workers never receive shapes: they are forked from the
-build (sharing its fabrication model, copy-on-write) and rebuild each solid they check from its
-numpy description with the same deterministic builder (:mod:`cyclidic_cad.occ.solids`), then
-run ``BRepCheck_Analyzer`` on it.  The result (the sorted list of invalid solids) does not depend
+OCCT shapes do not pickle cheaply, so the workers never receive shapes: ``jobs - 1`` workers are
+forked from the build (sharing its fabrication model, copy-on-write) and rebuild each solid they
+check from its numpy description with the same deterministic builder
+(:mod:`cyclidic_cad.occ.solids`), then run ``BRepCheck_Analyzer`` on it; the build's process
+checks its share of the chunks on the shapes it built.  The result (the sorted list of invalid solids) does not depend
 on the number of workers.  The solids written to STEP are built once, in the build's process.
 
 Which solids are checked (:func:`solid_sample`): every solid with ``--full-check``; otherwise in
@@ -68,24 +69,31 @@ def check_solids(items, jobs: int = 1, full: bool = False, shapes: dict | None =
     checked = int(sum(len(p) for *_, p in picks))
     invalid = []
     workers = jobs if checked >= MIN_PARALLEL else 1
-    if workers <= 1:
-        for g, obj, fn, idx in picks:
+
+    def here(tasks):  # in this process: the built shapes when given
+        for g, idx in tasks:
+            obj, fn = next((o, f) for gg, o, f, _ in picks if gg == g)
             built = (shapes or {}).get(g)
             for i in idx:
-                s = built[i] if built is not None else fn(obj, int(i))
-                if not is_valid(s):
+                if not is_valid(built[i] if built is not None else fn(obj, int(i))):
                     invalid.append((g, int(i)))
-                if progress is not None:
-                    progress.advance()
+            if progress is not None:
+                progress.advance(len(idx))
+    tasks = [(g, chunk) for g, _, _, idx in picks for chunk in np.array_split(idx, max(1, len(idx) // 64))
+             if len(chunk)]
+    if workers <= 1:
+        here(tasks)
     else:
         import multiprocessing as mp
+        # this process checks every jobs-th chunk itself (no rebuild), jobs - 1 forked workers the rest
+        mine, theirs = tasks[::workers], [t for k, t in enumerate(tasks) if k % workers]
         _WORK.clear()
         _WORK.update({g: (obj, fn) for g, obj, fn, _ in picks})
-        tasks = [(g, chunk) for g, _, _, idx in picks for chunk in np.array_split(idx, max(1, len(idx) // 64))
-                 if len(chunk)]
         try:
-            with mp.get_context("fork").Pool(workers) as pool:
-                for g, bad, n in pool.imap_unordered(_check_chunk, tasks):
+            with mp.get_context("fork").Pool(workers - 1) as pool:
+                pending = pool.map_async(_check_chunk, theirs, chunksize=1)
+                here(mine)
+                for g, bad, n in pending.get():
                     invalid += [(g, i) for i in bad]
                     if progress is not None:
                         progress.advance(n)
