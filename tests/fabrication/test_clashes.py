@@ -60,10 +60,11 @@ def test_no_overlaps(name, nodes):
 
 
 def test_no_overlaps_every_pair_by_boolean():
-    """The same on an open creased net, with a Boolean on every pair whose OCCT boxes meet."""
-    m = fabricate(NETS["crease"], FabricationSpec(nodes="net", **{**SPEC, "counts": (2, 1)}))
+    """The same with a Boolean on every pair whose OCCT boxes meet (independent of the model's
+    boxes and separating planes), on a cylinder net with nodes at every vertex."""
+    m = fabricate(NETS["cylinder"], FabricationSpec(nodes="all", **SPEC))
     worst, pairs = _all_pair_overlaps(m)
-    assert pairs > 100 and worst <= MAX_OVERLAP
+    assert pairs > 300 and worst <= MAX_OVERLAP
 
 
 def test_crease_beams_without_members():
