@@ -242,10 +242,17 @@ def test_nodes(model):
     _, m = model
     N = m.nodes
     lay = m.layout
-    assert len(N) == lay.mesh.n_vertices
+    # nodes="all" with members: every panel vertex except those a member runs through
+    on_arc = np.zeros(lay.mesh.n_vertices, bool)
+    on_arc[lay.mesh.edges[lay.edge_net_edge >= 0].reshape(-1)] = True
+    corner = np.zeros(lay.mesh.n_vertices, bool)
+    for g in lay.grid_ids:
+        corner[[g[0, 0], g[-1, 0], g[-1, -1], g[0, -1]]] = True
+    verts = np.nonzero(corner | ~on_arc)[0]
+    assert len(N) == len(verts)
     # the cylinder's axis is the node axis through the vertex
-    rel = N.base - lay.mesh.vertices
-    assert np.abs(np.cross(rel, lay.vertex_axes)).max() < 1e-12
+    rel = N.base - lay.mesh.vertices[verts]
+    assert np.abs(np.cross(rel, lay.vertex_axes[verts])).max() < 1e-12
     assert len(set(N.names)) == len(N)
 
 
