@@ -68,7 +68,9 @@ def test_report_invariants(built):
     want = np.sort(np.concatenate([[c.angle] * len(c.edges) for c in spec.creases] or [np.zeros(0)]))
     assert occ.shape == want.shape and np.all(np.abs(occ - want) < 1e-9)
     assert rep["panels"] == 2 * spec.mesh.n_faces
-    assert rep["beams"] > rep["panels"] and rep["members"] == spec.mesh.n_edges
+    # members on every net edge; the straight beams only inside the patches (members replace them there)
+    assert rep["beams"] > 0 and rep["members"] == spec.mesh.n_edges
+    assert rep["fabrication_fit"]["beams_replaced_by_members"] > 0
     assert rep["max_panel_planarity"] < 1e-9
     assert rep["max_node_torsion_rad"] < 1e-9
     assert rep["max_offset_error"] < 1e-9 * max(1.0, spec.mesh.scale)
@@ -168,7 +170,7 @@ def test_marignane_span_and_rise_measured_in_the_step_file(tmp_path):
 
 def test_other_formats_and_name(tmp_path):
     status, _, err = run("build", "four_patch_crease", "--out", tmp_path, "--name", "fig6", "--panels", "1",
-                         "--format", "brep,glb,stl", "--beams", "boundaries", "--nodes", "net")
+                         "--format", "brep,glb,stl", "--beams", "boundaries", "--nodes", "net", "--no-members")
     assert status == 0, err
     assert listing(tmp_path) == ["fig6.brep", "fig6.glb", "fig6.report.json", "fig6.stl"]
     assert (tmp_path / "fig6.glb").read_bytes()[:4] == b"glTF"
@@ -176,3 +178,14 @@ def test_other_formats_and_name(tmp_path):
     assert (tmp_path / "fig6.stl").stat().st_size > 1000
     rep = report(tmp_path, "fig6")
     assert rep["step_valid"] is None and rep["nodes"] == 9 and rep["beams"] == 12
+
+
+def test_check_clashes(tmp_path):
+    """--check-clashes: the default build of a template has no overlapping solids (OCCT
+    Booleans), and the dimensions derived from the panel size are reported."""
+    status, _, err = run("build", "four_patch_crease", "--out", tmp_path, "--format", "csv", "--check-clashes")
+    assert status == 0, err
+    rep = report(tmp_path, "four_patch_crease")
+    c = rep["clashes"]
+    assert c["candidate_pairs"] > 0 and c["overlapping_pairs"] == 0 and c["total_volume"] == 0.0
+    assert set(rep["fabrication_fit"]["derived_dimensions"]) == {"beam_width", "beam_height", "panel_thickness"}
