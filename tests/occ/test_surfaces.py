@@ -168,8 +168,11 @@ def assert_same_evaluation(s, face, rtol=1e-10):
     ours, theirs = s.derivatives(u, v), occt_d2(face, u, v)
     size = _size(face)
     errs = [np.abs(ours[:, 0] - theirs[:, 0]).max() / size]
+    first = max(np.linalg.norm(theirs[:, (1, 2)], axis=-1).max(), 1e-300)
     for ks in ((1, 2), (3, 4, 5)):
-        scale = max(np.linalg.norm(theirs[:, ks], axis=-1).max(), 1e-300)
+        # second derivatives of a plane are zero: compare them at the scale |x_u|^2 / size too
+        floor = first ** 2 / size if ks == (3, 4, 5) else 1e-300
+        scale = max(np.linalg.norm(theirs[:, ks], axis=-1).max(), floor)
         errs.append(np.abs(ours[:, ks] - theirs[:, ks]).max() / scale)
     assert max(errs) < rtol, errs
     return errs
