@@ -250,8 +250,15 @@ class FabricationModel:
     def _panels(self) -> PlanarSolids:
         s = self.spec
         lay = self.layout
+        # on a crease both panels take the plane through the edge and the bisector axes (a mitre)
+        dirs = lay.corner_axes + np.roll(lay.corner_axes, -1, axis=1)
+        cr = lay.edge_on_crease[lay.mesh.face_edges]
+        if cr.any():
+            va = lay.vertex_axes[lay.mesh.faces]
+            bis = va + np.roll(va, -1, axis=1)
+            dirs[cr] = bis[cr]
         return panel_solids(lay.mesh.quads, lay.corner_axes, s.panel_offset, s.panel_offset + s.panel_thickness,
-                            s.joint_gap, self.panel_names())
+                            s.joint_gap, self.panel_names(), side_dirs=dirs)
 
     def _beam_edges(self) -> np.ndarray:
         lay = self.layout

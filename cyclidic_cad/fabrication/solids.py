@@ -113,14 +113,17 @@ class PlanarSolids:
 
 
 # ---------------------------------------------------------------------- panels
-def panel_solids(base, axes, lower: float, upper: float, gap: float = 0.0, names=None) -> PlanarSolids:
+def panel_solids(base, axes, lower: float, upper: float, gap: float = 0.0, names=None, side_dirs=None) -> PlanarSolids:
     """Panels between the vertex offsets ``lower < upper`` of base panels ``base (k, 4, 3)``
     with corner axes ``axes (k, 4, 3)``; ``gap``: joint width between neighbouring panels (each
     side face moves ``gap / 2`` inwards, parallel to the plane through the panel edge and its
     two node axes).
 
     The top and bottom faces are the offset panels (planar and parallel to the base panel); the
-    side faces lie in the beams' central planes (shifted by the half gap).
+    side faces lie in the beams' central planes (shifted by the half gap).  ``side_dirs (k, 4,
+    3)``: a direction each side plane holds besides its edge (default: the sum of the edge's two
+    corner axes); on a crease the model gives the bisector axes, so that the two panels meeting
+    there share one side plane (a mitre) instead of overlapping.
     """
     if not upper > lower:
         raise FabricationError(f"panel offsets must satisfy lower < upper, got {lower}, {upper}",
@@ -138,7 +141,7 @@ def panel_solids(base, axes, lower: float, upper: float, gap: float = 0.0, names
         planes[:, fi, 3] = np.einsum("kvi,ki->k", q, n) / 4.0
     for s in range(4):
         a, b = base[:, s], base[:, (s + 1) % 4]
-        n = np.cross(b - a, axes[:, s] + axes[:, (s + 1) % 4])
+        n = np.cross(b - a, axes[:, s] + axes[:, (s + 1) % 4] if side_dirs is None else side_dirs[:, s])
         pl = _plane(n, a)
         pl[:, 3] -= 0.5 * gap
         planes[:, 2 + s] = pl

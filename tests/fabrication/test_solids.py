@@ -25,17 +25,22 @@ def test_panels_between_offsets(model):
     lay, P = m.layout, m.panels
     assert len(P) == lay.mesh.n_faces
     scale = lay.net.mesh.scale
-    # with no gap the corners are the vertex offsets at the two distances
+    # with no gap the corners are the vertex offsets at the two distances (away from creases,
+    # where the side faces are mitres through the bisector axes)
     assert np.abs(P.vertices[:, :4] - lay.panel_corners(0.0)).max() < 1e-12 * scale
-    assert np.abs(P.vertices[:, 4:] - lay.panel_corners(0.02)).max() < 1e-12 * scale
+    on_cr = lay.edge_on_crease[lay.mesh.face_edges]
+    free = ~(on_cr | np.roll(on_cr, 1, axis=1))          # corner c lies on sides c and c - 1
+    assert np.abs(P.vertices[:, 4:] - lay.panel_corners(0.02))[free].max() < 1e-12 * scale
     assert P.planarity().max() < 1e-12
     assert np.all(P.volumes() > 0)
-    # side faces hold the node axes (they are the beams' central planes)
+    # side faces hold the node axes (they are the beams' central planes); on a crease the
+    # bisector axes, and the two panels there share the side plane
     for s in range(4):
         pl = P.planes[:, 2 + s]
         for c in (s, (s + 1) % 4):
+            ax = np.where(on_cr[:, s, None], lay.vertex_axes[lay.mesh.faces[:, c]], lay.corner_axes[:, c])
             for d in (-0.3, 0.5):
-                x = lay.mesh.quads[:, c] + d * lay.corner_axes[:, c]
+                x = lay.mesh.quads[:, c] + d * ax
                 assert np.abs(np.einsum("ki,ki->k", x, pl[:, :3]) - pl[:, 3]).max() < 1e-12 * scale
 
 
