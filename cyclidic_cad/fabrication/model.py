@@ -457,17 +457,31 @@ class FabricationModel:
         lay = self.layout
         q = lay.mesh.quads
         bottom = self.panels.planes[:, 0]
-        sides = np.argwhere(lay.panel_side_net_edge >= 0)
+        # (panel, member, the chord's two corners): the panels along each member, and every
+        # panel at a member's ends (the panels beyond the node there reach over its end face)
+        tasks = [(int(p), int(lay.panel_side_net_edge[p, s]), int(s), (int(s) + 1) % 4)
+                 for p, s in np.argwhere(lay.panel_side_net_edge >= 0)]
+        pv = self._net_to_panel_vertex
+        E = lay.net.mesh.edges
+        at = {}
+        for p, fv in enumerate(lay.mesh.faces.tolist()):
+            for c, v in enumerate(fv):
+                at.setdefault(v, []).append((p, c))
+        for i in range(k):
+            for v in E[i]:
+                for p, c in at.get(int(pv[v]), []):
+                    tasks.append((p, i, -1, c))
         for _ in range(4):
             prof = member_profiles(x0, t, n0, lo - drop, hi - drop, w)
             pen = np.zeros(k)
-            for p, s in sides:
-                i = int(lay.panel_side_net_edge[p, s])
+            for p, i, ca, cb in tasks:
                 st = sdir[i] if straight[i] else None
                 C, A = centre[i], axis[i]
-                ta = arc_parameter(q[p, s], C, A, x0[i], st)
-                tb = arc_parameter(q[p, (s + 1) % 4], C, A, x0[i], st)
-                if st is None:
+                tb = arc_parameter(q[p, cb], C, A, x0[i], st)
+                ta = tb if ca < 0 else arc_parameter(q[p, ca], C, A, x0[i], st)
+                if ca < 0:      # a panel at an end: the member's end section under its plane
+                    marg = 0.0
+                elif st is None:
                     rho = np.linalg.norm(np.cross(prof[i] - C, A), axis=1).min()
                     marg = 2 * w / max(rho, 1e-300)
                 else:
@@ -475,8 +489,10 @@ class FabricationModel:
                 pts = [x0[i] + (lo - drop[i]) * n0[i], x0[i] + (hi - drop[i]) * n0[i]]
                 pts += list(prof[i])
                 t0, t1 = min(ta, tb) - marg, max(ta, tb) + marg
-                lim = angle[i] if st is None else float(np.linalg.norm(q[p, (s + 1) % 4] - q[p, s])) + 1e300
+                lim = angle[i] if st is None else np.inf
                 t0 = max(t0, -marg)
+                if ca < 0:
+                    t0 = t1 = min(max(tb, 0.0), lim)
                 low = arc_extreme(np.array(pts), C, A, st, t0, min(t1, lim + marg), bottom[p, :3], -1.0)
                 pen[i] = max(pen[i], float(bottom[p, 3] - low))
             if not np.any(pen > 1e-12 * lay.net.mesh.scale):
