@@ -33,7 +33,7 @@ import numpy as np
 from ..arcs import arc_middle, arc_points
 from ..frames import corner_frames
 from ..mesh import QuadMesh
-from .holonomy import Crossings, seed_path
+from .holonomy import Crossings, central_difference_jacobian, seed_path
 
 __all__ = ["Cap", "loop_sides", "fit_cap", "fit_sphere", "fit_plane", "CapConstraint", "CAP_KINDS"]
 
@@ -192,23 +192,4 @@ class CapConstraint:
         return d / size
 
     def jacobian(self, X, movable=None):
-        r = self.value(X)
-        vs = self.vertices if movable is None else self.vertices[movable[self.vertices]]
-        h = self.step
-        Xp = np.array(X, dtype=float, copy=True)
-        cols, vals = [], []
-        for v in vs:
-            for i in range(3):
-                x0 = Xp[v, i]
-                Xp[v, i] = x0 + h
-                rp = self.value(Xp)
-                Xp[v, i] = x0 - h
-                rm = self.value(Xp)
-                Xp[v, i] = x0
-                cols.append(3 * int(v) + i)
-                vals.append((rp - rm) / (2 * h))
-        if not cols:
-            return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
-        vals = np.array(vals)
-        rows = np.tile(np.arange(self.rows), len(cols))
-        return r, rows, np.repeat(np.array(cols, dtype=np.int64), self.rows), vals.reshape(-1)
+        return central_difference_jacobian(self.value, X, self.vertices, self.step, movable)

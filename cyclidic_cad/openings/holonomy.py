@@ -183,28 +183,34 @@ class HolonomyConstraint:
         """``(r (9,), rows, cols, vals)``: residual and central-difference derivatives with respect
         to the coordinates (column ``3 v + i``) of the ring's and path's vertices (``movable: (n,)
         bool`` restricts them)."""
-        r = self.value(X)
-        vs = self.vertices if movable is None else self.vertices[movable[self.vertices]]
-        h = self.step
-        Xp = np.array(X, dtype=float, copy=True)
-        cols, vals = [], []
-        for v in vs:
-            for i in range(3):
-                x0 = Xp[v, i]
-                Xp[v, i] = x0 + h
-                rp = self.value(Xp)
-                Xp[v, i] = x0 - h
-                rm = self.value(Xp)
-                Xp[v, i] = x0
-                cols.append(3 * int(v) + i)
-                vals.append((rp - rm) / (2 * h))
-        if not cols:
-            return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
-        vals = np.array(vals)                                # (c, 9)
-        rows = np.tile(np.arange(9), len(cols))
-        cols = np.repeat(np.array(cols, dtype=np.int64), 9)
-        return r, rows, cols, vals.reshape(-1)
+        return central_difference_jacobian(self.value, X, self.vertices, self.step, movable)
 
     def residual(self, X) -> float:
         """``max |value(X)|``."""
         return float(np.abs(self.value(X)).max())
+
+
+def central_difference_jacobian(value, X, vertices, step: float, movable=None):
+    """``(r (k,), rows, cols, vals)`` of a few hard constraint rows ``value(X) -> (k,)``: the
+    residual and its central-difference derivatives with respect to the coordinates (column
+    ``3 v + i``) of ``vertices`` (restricted to ``movable: (n,) bool`` if given) — the form
+    :func:`cyclidic_cad.optimize.optimize` takes for its ``extra`` constraints."""
+    r = value(X)
+    vs = vertices if movable is None else vertices[movable[vertices]]
+    Xp = np.array(X, dtype=float, copy=True)
+    cols, vals = [], []
+    for v in vs:
+        for i in range(3):
+            x0 = Xp[v, i]
+            Xp[v, i] = x0 + step
+            rp = value(Xp)
+            Xp[v, i] = x0 - step
+            rm = value(Xp)
+            Xp[v, i] = x0
+            cols.append(3 * int(v) + i)
+            vals.append((rp - rm) / (2 * step))
+    if not cols:
+        return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    k = len(r)
+    return (r, np.tile(np.arange(k), len(cols)), np.repeat(np.array(cols, dtype=np.int64), k),
+            np.array(vals).reshape(-1))
