@@ -210,6 +210,10 @@ def make_fem_analysis(net_obj, thickness=80.0, material=None, element_size=None,
         raise _error(f"{getattr(net_obj, 'Label', net_obj)!r} is not a cyclidic net object", "net")
     if net_obj.Shape.isNull() or not net_obj.Shape.Faces:
         raise _error(f"{net_obj.Label} has no shape yet (recompute it; Status: {net_obj.Status!r})", "net")
+    if float(getattr(getattr(net_obj, "Thickness", 0.0), "Value", 0.0)) > 0:
+        raise _error(f"{net_obj.Label} shows its thick solid (Thickness {net_obj.Thickness.Value:g} mm): the FEM "
+                     "analysis meshes the net's surface as shells; set Thickness to 0 and give the shell thickness "
+                     "here (thickness=)", "net")
     mesh = net_obj.Proxy.quad_mesh(net_obj)
     t = _positive(thickness, "mm", "thickness")
     mat = dict(CONCRETE)

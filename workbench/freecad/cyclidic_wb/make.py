@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import FreeCAD
 
-__all__ = ["make_primitive_mesh", "make_file_mesh", "make_face_mesh", "make_net_from_face", "make_mobius", "make_net", "add_crease", "fair_net",
+__all__ = ["make_primitive_mesh", "make_file_mesh", "make_face_mesh", "make_net_from_face", "make_mobius", "make_net", "add_crease", "fair_net", "set_thickness",
            "make_panels", "make_beams", "make_members", "make_fem_analysis"]
 
 
@@ -134,6 +134,14 @@ def add_crease(net_obj, pairs, angle_deg: float, extend: bool = True):
     """Crease polylines through mesh edges ``pairs`` with angle ``angle_deg`` (see
     :meth:`CyclidicNetFeature.add_crease`)."""
     return net_obj.Proxy.add_crease(net_obj, pairs, angle_deg, extend)
+
+
+def set_thickness(net_obj, thickness: float, side: str = "positive"):
+    """Give the net the exact thick solid of ``thickness`` (mm; 0 for the surface) on ``side``
+    (``positive``, ``negative``, ``centre``), checked first: a thickness the net cannot take
+    raises :class:`cyclidic_cad.offsets.ThickeningError` (naming the face or edge) and nothing is
+    stored (see :meth:`CyclidicNetFeature.set_thickness`).  Returns the faces built per kind."""
+    return net_obj.Proxy.set_thickness(net_obj, thickness, side)
 
 
 def fair_net(net_obj, include_tangent=None, recompute: bool = True):

@@ -4,7 +4,9 @@
 arc edges.  Crease polylines are properties (``CreaseEdges``: ``"a-b b-c ..."`` per crease,
 ``CreaseAngles`` in degrees, positive = ridge); after a recompute ``CreaseEdgeIndices`` names the
 shape's crease edges (``Edge<i>``, 1-based) and ``CreaseAnglesMeasured`` holds the normal angle
-measured across each of them on the FreeCAD faces.
+measured across each of them on the FreeCAD faces.  With ``Thickness`` > 0 the shape is the
+exact thick solid of :mod:`freecad.cyclidic_wb.thicken` (``ThicknessSide``: positive, negative,
+centre); a thickness the net cannot take keeps the surface and is reported in ``Status``.
 """
 from __future__ import annotations
 
@@ -70,6 +72,15 @@ class CyclidicNetFeature(Proxy):
         add_property(obj, "App::PropertyFloatList", "CreaseAnglesMeasured", "Result",
                      "Normal angle measured across each crease edge on the FreeCAD faces (degrees)", mode=1)
         add_property(obj, "App::PropertyString", "Status", "Result", "Last error, empty when fine", "", mode=1)
+        add_property(obj, "App::PropertyLength", "Thickness", "Thickness",
+                     "0: the net's surface; > 0: the exact thick solid (offset cyclide patches, exact side cones, "
+                     "mitred creases)", 0.0)
+        if "ThicknessSide" not in obj.PropertiesList:
+            obj.addProperty("App::PropertyEnumeration", "ThicknessSide", "Thickness",
+                            "positive: [0, t] along the patch normals; negative: [-t, 0]; centre: [-t/2, t/2]")
+            obj.ThicknessSide = ["positive", "negative", "centre"]
+        add_property(obj, "App::PropertyFloat", "ThickVolume", "Result",
+                     "Volume of the thick solid (mm^3; 0 without thickness)", 0.0, mode=1)
 
     # ------------------------------------------------------------------ core objects
     def creases(self, obj):
@@ -229,7 +240,19 @@ class CyclidicNetFeature(Proxy):
         _, _ = net.normal_jumps(3)
         obj.MaxEdgeMismatch = float(net.edge_point_mismatch)
         obj.Status = ""
-        obj.Shape = closed_solid(shell) if net.mesh.is_closed else shell
+        surface = closed_solid(shell) if net.mesh.is_closed else shell
+        obj.ThickVolume = 0.0
+        if float(obj.Thickness.Value) > 0:
+            from cyclidic_cad import CyclidicInputError
+            from ..thicken import thick_solid
+            try:
+                surface, _ = thick_solid(net, float(obj.Thickness.Value), str(obj.ThicknessSide))
+                obj.ThickVolume = float(surface.Volume)
+                obj.CreaseEdgeIndices = []   # they number the surface's edges, not the solid's
+            except CyclidicInputError as exc:  # the user's thickness: the surface stays, the reason is shown
+                self.report_error(obj, f"Thickness {obj.Thickness.Value:g} mm ({obj.ThicknessSide}): {exc}; "
+                                       "showing the surface")
+        obj.Shape = surface
 
     # ------------------------------------------------------------------ actions
     def fair(self, obj, include_tangent=None):
@@ -293,6 +316,30 @@ class CyclidicNetFeature(Proxy):
         if grid is not None:
             obj.CreaseGrid = grid
         return polys
+
+
+    def check_thickness(self, obj, thickness: float, side: str = "positive"):
+        """Build the thick solid for ``thickness`` (mm) on ``side`` without storing anything:
+        raises the core's :class:`~cyclidic_cad.offsets.ThickeningError` (naming the face or
+        edge) if the net cannot take it; returns ``(solid, counts)``."""
+        from cyclidic_cad.offsets import ThickeningError
+        from ..thicken import SIDES, thick_solid
+        if side not in SIDES:
+            raise ThickeningError(f"side must be one of {', '.join(SIDES)}, got {side!r}", parameter="ThicknessSide")
+        if not (math.isfinite(float(thickness)) and float(thickness) >= 0):
+            raise ThickeningError(f"thickness must be 0 (no thickness) or a positive length, got {thickness!r}",
+                                  parameter="Thickness")
+        if float(thickness) == 0:
+            return None, {}
+        return thick_solid(self.cyclidic_net(obj), float(thickness), side)
+
+    def set_thickness(self, obj, thickness: float, side: str = "positive"):
+        """Store ``Thickness``/``ThicknessSide`` after :meth:`check_thickness`: a thickness the net
+        cannot take raises and the properties stay as they were.  Returns the counts of faces."""
+        _, counts = self.check_thickness(obj, thickness, side)
+        obj.Thickness = float(thickness)
+        obj.ThicknessSide = side
+        return counts
 
 
 def _grid_vertices(mesh):
