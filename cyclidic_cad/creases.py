@@ -16,13 +16,19 @@ import numpy as np
 from .errors import CreaseError, MeshError
 from .mesh import QuadMesh
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
+from .values import immutable_dataclass
 
 __all__ = ["Crease", "edge_angles"]
 
 
+@immutable_dataclass("use dataclasses.replace(crease, angle=...), Crease(edges, angle) or net.with_creases(...)")
 @dataclass(frozen=True)
 class Crease:
-    """``edges``: vertex pairs ``[(i, j), ...]``; ``angle``: crease angle in radians."""
+    """``edges``: vertex pairs ``[(i, j), ...]``; ``angle``: crease angle in radians.
+
+    An immutable value: ``edges`` becomes a tuple of int pairs and ``angle`` a float (copies of
+    the input); fields cannot be set; ``==``/``hash`` compare the edges in order and the angle.
+    """
 
     edges: tuple
     angle: float

@@ -34,6 +34,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 from .errors import FrameClosureError, FrameError, MeshError
 from .mesh import QuadMesh
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
+from .values import Immutable, freeze, immutable_dataclass
 from .vectors import dot, norm, reflection_matrices, unit
 
 __all__ = ["Frame", "Transport", "SWAP", "crease_matrix", "corner_frames", "spherical_normal"]
@@ -54,6 +55,7 @@ def spherical_normal(theta, lam):
     return np.array([np.sin(theta) * np.cos(lam), np.sin(theta) * np.sin(lam), np.cos(theta)])
 
 
+@immutable_dataclass("use dataclasses.replace(frame, normal=...) or a new Frame(face, vertex, normal, tangent)")
 @dataclass(frozen=True)
 class Frame:
     """The one frame that, with a circular mesh, defines a cyclidic net.
@@ -66,6 +68,10 @@ class Frame:
     >>> from cyclidic_cad import Frame
     >>> Frame(face=0, vertex=0, normal=(0, 0, 1)).normal
     (0.0, 0.0, 1.0)
+
+    An immutable value: ``normal``/``tangent`` are tuples of floats (copied from the input),
+    fields cannot be set (``dataclasses.replace`` or :meth:`CyclidicNet.with_frame
+    <cyclidic_cad.net.CyclidicNet.with_frame>`), ``==`` and ``hash`` compare all four fields.
     """
 
     face: int
@@ -175,18 +181,23 @@ def corner_frames(quads, F0):
     return out
 
 
-class Transport:
+class Transport(Immutable):
     """How the seed frame reaches every face: ``F0[f] = A[f] @ F_seed @ B[f]``.
 
     Built by breadth-first search over the faces from the seed face; crossing edges carry their
     crease angles.  :meth:`closure_errors` compares, on every interior edge, the frame carried
     across it with the frame the face already has: all zero for a consistent net.
+
+    Immutable once built (read-only ``A``, ``B``, ``depth``, ``tree_edge``, ``edge_angles``; no
+    attribute can be set): a net's transport cannot drift from its mesh and creases.
     """
 
+    _changed_copy = "build a new Transport (or a new CyclidicNet)"
+
     def __init__(self, mesh: QuadMesh, seed_face: int, seed_corner: int, edge_angles: np.ndarray):
-        self.mesh = mesh
-        self.seed_face = int(seed_face)
-        self.edge_angles = np.asarray(edge_angles, dtype=float)  # (e,)
+        seed_face = int(seed_face)
+        edge_angles = np.array(edge_angles, dtype=float)  # (e,), a copy
+        self._set(mesh=mesh, seed_face=seed_face, edge_angles=freeze(edge_angles))
         m = mesh.n_faces
         q = mesh.quads
         ef = mesh.edge_faces
@@ -211,15 +222,14 @@ class Transport:
         B[seed_face] = SWAP if k0 % 2 else np.eye(3)
         adj = mesh.face_adjacency
         fe = mesh.face_edges
-        self.tree_edge = np.full(m, -1, dtype=np.int64)
+        tree_edge = np.full(m, -1, dtype=np.int64)
         for level in range(1, int(depth.max()) + 1 if m > 1 else 1):
             Y = np.nonzero(depth == level)[0]
             X = pred[Y]
             s = np.argmax(adj[X] == Y[:, None], axis=1)
             A[Y], B[Y] = self._cross(X, s, A[X], B[X])
-            self.tree_edge[Y] = fe[X, s]
-        self.A, self.B = A, B
-        self.depth = depth
+            tree_edge[Y] = fe[X, s]
+        self._set(A=freeze(A), B=freeze(B), depth=freeze(depth), tree_edge=freeze(tree_edge))
 
     def _cross(self, X, s, AX, BX):
         """Carry the corner-0 factors of faces ``X`` across their sides ``s`` to the faces on the

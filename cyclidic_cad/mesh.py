@@ -17,12 +17,12 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 
 from .errors import DegenerateEdgeError, MeshError, NonCircularFaceError
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
+from .values import Immutable, digest, memo, same
 
 __all__ = ["QuadMesh", "GridInfo", "circumcircles", "circle_distance"]
 
@@ -74,14 +74,22 @@ def circle_distance(p, centre, axis, radius):
     return np.hypot(h, rho - radius)
 
 
-class QuadMesh:
+class QuadMesh(Immutable):
     """A quad mesh ``vertices: (n, 3) float``, ``faces: (m, 4) int``.
 
     Construction checks indices and finiteness (a :class:`~cyclidic_cad.errors.MeshError` names
     the offending face or vertex); the topological checks (manifold, orientable) run when the
     edge structure is first needed, and :meth:`validate` runs everything including degenerate
-    edges.  Meshes are treated as immutable: transformations return new meshes.
+    edges.
+
+    A mesh is an immutable value (:mod:`cyclidic_cad.values`): ``vertices`` and ``faces`` are
+    read-only copies of the input, attributes cannot be set (:meth:`with_vertices` gives a mesh
+    on new positions), and the derived topology and geometry (edges, adjacency, ``quads``,
+    ``scale``, ...) are computed once from them into a private memo, as read-only arrays.  Two
+    meshes are ``==`` when their vertices, faces and grid structure are exactly equal.
     """
+
+    _changed_copy = "use mesh.with_vertices(new_vertices) or QuadMesh(vertices, faces)"
 
     def __init__(self, vertices, faces, *, grid: GridInfo | None = None):
         v = np.array(vertices, dtype=float)
@@ -109,9 +117,9 @@ class QuadMesh:
             raise DegenerateEdgeError(f"face {rep[0]} uses a vertex twice: {f[rep[0]].tolist()}", face=rep[0])
         v.setflags(write=False)
         f.setflags(write=False)
-        self._vertices = v
-        self._faces = f
-        self.grid = grid
+        if grid is not None and not isinstance(grid, GridInfo):
+            raise MeshError(f"grid must be a GridInfo, got {type(grid).__name__}", parameter="grid")
+        self._set(_vertices=v, _faces=f, grid=grid)
 
     # ------------------------------------------------------------------ basic data
     @property
@@ -136,12 +144,12 @@ class QuadMesh:
     def n_edges(self) -> int:
         return len(self.edges)
 
-    @cached_property
+    @memo
     def quads(self) -> np.ndarray:
         """``(m, 4, 3) float``: the corner points of every face."""
         return self._vertices[self._faces]
 
-    @cached_property
+    @memo
     def scale(self) -> float:
         """Bounding-box diagonal, the length scale for relative tolerances."""
         v = self._vertices[np.unique(self._faces)]
@@ -152,7 +160,7 @@ class QuadMesh:
         return QuadMesh(vertices, self._faces, grid=self.grid)
 
     # ------------------------------------------------------------------ topology
-    @cached_property
+    @memo
     def _topology(self):
         f = self._faces
         m = len(f)
@@ -211,27 +219,27 @@ class QuadMesh:
             return int(i)
         raise MeshError(f"there is no edge between vertices {a} and {b}", edge=(a, b))
 
-    @cached_property
+    @memo
     def boundary_edges(self) -> np.ndarray:
         """``(k,) int``: indices of edges with a face on one side only."""
         return np.nonzero(np.any(self.edge_faces < 0, axis=1))[0]
 
-    @cached_property
+    @memo
     def interior_edges(self) -> np.ndarray:
         """``(k,) int``: indices of edges with a face on both sides."""
         return np.nonzero(np.all(self.edge_faces >= 0, axis=1))[0]
 
-    @cached_property
+    @memo
     def boundary_vertices(self) -> np.ndarray:
         """``(k,) int``: vertices on a boundary edge."""
         return np.unique(self.edges[self.boundary_edges])
 
-    @cached_property
+    @memo
     def valence(self) -> np.ndarray:
         """``(n,) int``: number of edges at each vertex."""
         return np.bincount(self.edges.reshape(-1), minlength=self.n_vertices)
 
-    @cached_property
+    @memo
     def face_adjacency(self) -> np.ndarray:
         """``(m, 4) int``: the face across side ``k`` of each face, ``-1`` on the boundary."""
         ef = self.edge_faces
@@ -331,6 +339,20 @@ class QuadMesh:
         idx = lambda a, b: a * nv + b  # noqa: E731
         faces = np.stack([idx(i, j), idx(i1, j), idx(i1, j1), idx(i, j1)], axis=1)
         return cls(p.reshape(-1, 3), faces, grid=GridInfo(rows, cols, closed_u, closed_v))
+
+    # ------------------------------------------------------------------ value semantics
+    def __eq__(self, other):
+        if not isinstance(other, QuadMesh):
+            return NotImplemented
+        return self is other or (self.grid == other.grid and same(self._faces, other._faces)
+                                 and same(self._vertices, other._vertices))
+
+    def __hash__(self):
+        return self._hash
+
+    @memo
+    def _hash(self) -> int:
+        return hash((digest(self._vertices), digest(self._faces), self.grid))
 
     def __repr__(self) -> str:
         g = "" if self.grid is None else f", grid {self.grid.rows}x{self.grid.cols}"

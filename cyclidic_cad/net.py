@@ -8,8 +8,6 @@
 """
 from __future__ import annotations
 
-from functools import cached_property
-
 import numpy as np
 
 from .creases import edge_angles
@@ -18,6 +16,7 @@ from .frames import Frame, Transport, corner_frames
 from .mesh import QuadMesh
 from .patches import PatchSet, cyclide_control_nets
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
+from .values import Immutable, freeze, memo
 from .vectors import dot
 
 __all__ = ["CyclidicNet", "irregular_vertices", "irregular_message"]
@@ -50,7 +49,7 @@ def irregular_message(vertices, valences, shown: int = 10) -> str:
     return head + "; every interior vertex of a cyclidic net must have valence 4"
 
 
-class CyclidicNet:
+class CyclidicNet(Immutable):
     """A generalized cyclidic net.
 
     Parameters
@@ -73,15 +72,25 @@ class CyclidicNet:
         Crease angle of every mesh edge (0 where smooth).
     crease_of_edge: (e,) int
         Index of the crease polyline an edge belongs to, -1 where none.
+    edge_point_mismatch: float
+        Largest distance between the two patches' points of a shared arc (9 samples per edge).
+
+    A net is an immutable value (:mod:`cyclidic_cad.values`): it is defined by ``mesh``,
+    ``frame``, ``creases`` and ``tol``, none of which can be set; :meth:`with_frame`,
+    :meth:`with_creases` and :meth:`with_mesh` return changed nets.  Everything else (frames,
+    patches, crease data, normal jumps) is derived from those four: the arrays are read-only and
+    what is computed on first use (``patches``, ``corner_frames``, ...) is kept in a private memo,
+    never set as an attribute, so it cannot go stale.  ``==`` compares the four inputs exactly
+    (equal meshes, frames, creases in order, tolerances); ``hash`` agrees.
     """
+
+    _changed_copy = "use net.with_frame(...), net.with_creases(...) or net.with_mesh(...)"
 
     def __init__(self, mesh: QuadMesh, frame: Frame, creases=(), tol: Tolerance = DEFAULT_TOLERANCE):
         if not isinstance(mesh, QuadMesh):
             raise TypeError("mesh must be a QuadMesh")
-        self.mesh = mesh
-        self.frame = frame
-        self.creases = tuple(creases)
-        self.tol = tol
+        creases = tuple(creases)
+        self._set(mesh=mesh, frame=frame, creases=creases, tol=tol)
         mesh.validate(tol)
         bad, val = irregular_vertices(mesh)
         if bad.size:
@@ -91,11 +100,12 @@ class CyclidicNet:
             err.vertices = bad
             raise err
         mesh.validate(tol, circular=True)
-        self.edge_angle, self.crease_of_edge = edge_angles(mesh, self.creases, tol)
-        self.seed_matrix = frame.matrix(mesh, tol)
-        self.transport = Transport(mesh, frame.face, frame.corner(mesh), self.edge_angle)
-        self.closure_error = self.transport.check_closure(self.seed_matrix, tol)
-        self.frames = self.transport.frames(self.seed_matrix)
+        edge_angle, crease_of_edge = freeze(edge_angles(mesh, creases, tol))
+        seed_matrix = freeze(frame.matrix(mesh, tol))
+        transport = Transport(mesh, frame.face, frame.corner(mesh), edge_angle)
+        closure_error = transport.check_closure(seed_matrix, tol)
+        self._set(edge_angle=edge_angle, crease_of_edge=crease_of_edge, seed_matrix=seed_matrix,
+                  transport=transport, closure_error=closure_error, frames=freeze(transport.frames(seed_matrix)))
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -108,10 +118,36 @@ class CyclidicNet:
         return cls(mesh, natural_frame(mesh, face), creases, tol)
 
     def with_frame(self, frame: Frame) -> "CyclidicNet":
+        """The net of the same mesh, creases and tolerance with another frame."""
         return CyclidicNet(self.mesh, frame, self.creases, self.tol)
 
     def with_creases(self, creases) -> "CyclidicNet":
+        """The net of the same mesh, frame and tolerance with other creases."""
         return CyclidicNet(self.mesh, self.frame, creases, self.tol)
+
+    def with_mesh(self, mesh: QuadMesh) -> "CyclidicNet":
+        """The net of another mesh (e.g. ``net.mesh.with_vertices(...)``) with the same frame,
+        creases and tolerance."""
+        return CyclidicNet(mesh, self.frame, self.creases, self.tol)
+
+    def with_tolerance(self, tol: Tolerance) -> "CyclidicNet":
+        """The same net checked with another :class:`~cyclidic_cad.tolerance.Tolerance`."""
+        return CyclidicNet(self.mesh, self.frame, self.creases, tol)
+
+    # ------------------------------------------------------------------ value semantics
+    def __eq__(self, other):
+        if not isinstance(other, CyclidicNet):
+            return NotImplemented
+        return self is other or (self.frame == other.frame and self.creases == other.creases
+                                 and self.tol == other.tol and self.mesh == other.mesh)
+
+    def __hash__(self):
+        return hash((self.mesh, self.frame, self.creases, self.tol))
+
+    def __repr__(self) -> str:
+        c = len(self.creases)
+        return (f"CyclidicNet({self.mesh.n_faces} patches, frame at face {self.frame.face} vertex {self.frame.vertex}"
+                + (f", {c} crease{'s' if c != 1 else ''}" if c else "") + ")")
 
     # ------------------------------------------------------------------ derived geometry
     @property
@@ -129,7 +165,7 @@ class CyclidicNet:
         """``(m, 3)``: normal at corner 0."""
         return self.frames[:, :, 2]
 
-    @cached_property
+    @memo
     def corner_frames(self) -> np.ndarray:
         """``(m, 4, 3, 3)``: ``[Tn | Tp | n]`` at every corner of every face."""
         return corner_frames(self.mesh.quads, self.frames)
@@ -139,13 +175,13 @@ class CyclidicNet:
         """``(m, 4, 3)``: the patch normal at each corner (differs across a crease)."""
         return self.corner_frames[..., 2]
 
-    @cached_property
+    @memo
     def patches(self) -> PatchSet:
         """The exact cyclide patches (checked: no singular patch, positive weights reachable)."""
         Q, e, f = cyclide_control_nets(self.mesh.quads, self.t1, self.t2)
         return PatchSet(Q, e, f, self.tol).check()
 
-    @cached_property
+    @memo
     def crease_edges(self) -> np.ndarray:
         """``(k,) int``: indices of the mesh edges on creases."""
         return np.nonzero(self.crease_of_edge >= 0)[0]
@@ -181,6 +217,19 @@ class CyclidicNet:
         found through the exact Möbius reparametrisation between the two sides
         (:meth:`PatchSet.shared_edge_ratio`), and the points are checked to coincide.
         """
+        inner, ang, _ = self._edge_samples(int(samples))
+        return inner, ang
+
+    def _edge_samples(self, samples: int):
+        """``(edges (k,), angles (k, samples), point mismatch)`` of :meth:`normal_jumps`, kept in
+        the private memo per sample count (read-only arrays)."""
+        key = ("_edge_samples", samples)
+        got = self._memo.get(key)
+        if got is None:
+            got = self._memo[key] = freeze(self._measure_edges(samples))
+        return got
+
+    def _measure_edges(self, samples: int):
         mesh = self.mesh
         inner = mesh.interior_edges
         ps = self.patches
@@ -191,6 +240,12 @@ class CyclidicNet:
         tau = t / (t + rho[:, None] * (1.0 - t))      # Y's parameter, Y's side reversed
         PX, NX = ps.side_samples(X, sx, t)
         PY, NY = ps.side_samples(Y, sy, 1.0 - tau)
-        self.edge_point_mismatch = float(np.abs(PX - PY).max()) if len(inner) else 0.0
         ang = np.arctan2(np.linalg.norm(np.cross(NX, NY), axis=-1), np.einsum("ijk,ijk->ij", NX, NY))
-        return inner, ang
+        mismatch = float(np.abs(PX - PY).max()) if len(inner) else 0.0
+        return inner, ang, mismatch
+
+    @memo
+    def edge_point_mismatch(self) -> float:
+        """Largest coordinate difference between the two patches' evaluations of the same
+        points of every interior arc (9 samples per edge; 0 for an exact net up to rounding)."""
+        return self._edge_samples(9)[2]

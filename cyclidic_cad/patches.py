@@ -19,8 +19,7 @@ and patches through infinity are refused with the face named.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -28,6 +27,7 @@ from .arcs import arc_middle
 from .errors import PatchError, SingularPatchError
 from .mesh import circumcircles
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
+from .values import Immutable, digest, frozen, immutable_dataclass, init_memo, memo, same
 from .vectors import dot, norm
 
 __all__ = [
@@ -152,7 +152,8 @@ def subdivide(Q, nu: int, nv: int):
     return np.einsum("ai,bj,...ijc->...abc", matrix(nu), matrix(nv), Q)
 
 
-@dataclass(frozen=True)
+@immutable_dataclass("use dataclasses.replace(surface, points=...) or a new NurbsSurface(...)")
+@dataclass(frozen=True, eq=False, repr=False)
 class NurbsSurface:
     """A rational B-spline surface in COMPAS's vocabulary.
 
@@ -160,6 +161,10 @@ class NurbsSurface:
     knot values with ``u_mults``/``v_mults`` multiplicities, ``u_degree = v_degree = 2``.  The
     surfaces made here have Bézier spans (interior knots of multiplicity 2) on a uniform
     subdivision of ``[0, 1]``.
+
+    An immutable value: the arrays are read-only copies of the arguments (float, the
+    multiplicities int), fields cannot be set (``dataclasses.replace`` gives a changed copy),
+    and ``==`` means every array and degree exactly equal (``hash`` agrees).
     """
 
     points: np.ndarray
@@ -170,6 +175,31 @@ class NurbsSurface:
     v_mults: np.ndarray
     u_degree: int = 2
     v_degree: int = 2
+
+    def __post_init__(self):
+        d = self.__dict__
+        for name in ("points", "weights", "u_knots", "v_knots"):
+            d[name] = frozen(d[name], float)
+        for name in ("u_mults", "v_mults"):
+            d[name] = frozen(d[name], np.int64)
+        d["u_degree"], d["v_degree"] = int(self.u_degree), int(self.v_degree)
+        init_memo(self)
+
+    def _values(self) -> tuple:
+        return tuple(getattr(self, f.name) for f in fields(self))
+
+    def __eq__(self, other):
+        if not isinstance(other, NurbsSurface):
+            return NotImplemented
+        return self is other or same(self._values(), other._values())
+
+    def __hash__(self):
+        return digest(self._values())
+
+    def __repr__(self) -> str:
+        nu, nv = self.spans
+        return (f"NurbsSurface({self.points.shape[0]}x{self.points.shape[1]} control points, {nu}x{nv} spans, "
+                f"degree ({self.u_degree}, {self.v_degree}))")
 
     @property
     def spans(self) -> tuple[int, int]:
@@ -203,7 +233,7 @@ _SIDE_I = np.array([[0, 1, 2], [2, 2, 2], [2, 1, 0], [0, 0, 0]])
 _SIDE_J = np.array([[0, 0, 0], [0, 1, 2], [2, 2, 2], [2, 1, 0]])
 
 
-class PatchSet:
+class PatchSet(Immutable):
     """The cyclide patches of a net: one rational biquadratic Bézier patch per face.
 
     Attributes
@@ -212,13 +242,32 @@ class PatchSet:
         ``(w P, w)`` control net, ``i`` along u (corner 0 → 1), ``j`` along v (corner 0 → 3).
     e, f: (m, 3) float
         Row/column factors of the homogeneous rule.
+
+    An immutable value: the arrays are read-only copies of the arguments, attributes cannot be
+    set (build a new ``PatchSet``), ``singular``/``spans`` are computed once into a private
+    memo, and ``==`` means the same arrays exactly and the same tolerance.
     """
 
+    _changed_copy = "build a new PatchSet(homogeneous, e, f, tol)"
+
     def __init__(self, homogeneous, e, f, tol: Tolerance = DEFAULT_TOLERANCE):
-        self.homogeneous = np.asarray(homogeneous, dtype=float)
-        self.e = np.asarray(e, dtype=float)
-        self.f = np.asarray(f, dtype=float)
-        self.tol = tol
+        self._set(homogeneous=frozen(homogeneous, float), e=frozen(e, float), f=frozen(f, float), tol=tol)
+
+    def __eq__(self, other):
+        if not isinstance(other, PatchSet):
+            return NotImplemented
+        return self is other or (self.tol == other.tol
+                                 and same((self.homogeneous, self.e, self.f), (other.homogeneous, other.e, other.f)))
+
+    def __hash__(self):
+        return self._hash
+
+    @memo
+    def _hash(self) -> int:
+        return hash((digest((self.homogeneous, self.e, self.f)), self.tol))
+
+    def __repr__(self) -> str:
+        return f"PatchSet({len(self)} patches)"
 
     def __len__(self) -> int:
         return len(self.homogeneous)
@@ -228,9 +277,9 @@ class PatchSet:
         """``(m, 3, 3)``."""
         return self.homogeneous[..., 3]
 
-    @property
+    @memo
     def points(self) -> np.ndarray:
-        """``(m, 3, 3, 3)``; a control point at infinity (weight 0) is ``nan``."""
+        """``(m, 3, 3, 3)``, read-only; a control point at infinity (weight 0) is ``nan``."""
         with np.errstate(divide="ignore", invalid="ignore"):
             return self.homogeneous[..., :3] / self.homogeneous[..., 3:]
 
@@ -325,7 +374,7 @@ class PatchSet:
         return np.sqrt((wy[:, 2] / wy[:, 0]) / (wx[:, 2] / wx[:, 0]))
 
     # ------------------------------------------------------------------ validity and splitting
-    @cached_property
+    @memo
     def singular(self) -> np.ndarray:
         """``(m,) bool``: a whole curvature circle collapses to a point (``E`` or ``F`` has a zero
         in ``[0, 1]``)."""
@@ -341,7 +390,7 @@ class PatchSet:
             return bad | (inside & (gmin <= self.tol.weight))
         return has_root(self.e[:, 1], self.e[:, 2]) | has_root(self.f[:, 1], self.f[:, 2])
 
-    @cached_property
+    @memo
     def spans(self) -> np.ndarray:
         """``(m, 2) int``: Bézier spans needed in u and v for all weights to be positive
         (``(1, 1)`` for almost every patch)."""

@@ -34,8 +34,7 @@ True
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from functools import cached_property
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -46,6 +45,7 @@ from ..mesh import QuadMesh
 from ..net import CyclidicNet
 from ..patches import bernstein
 from ..tolerance import Tolerance
+from ..values import digest, freeze, frozen, immutable_dataclass, init_memo, memo, same
 
 __all__ = ["PanelLayout", "PanelLayoutError", "panel_layout", "arc_angle_parameters"]
 
@@ -111,8 +111,20 @@ def _components(n, a, b):
     return connected_components(g, directed=False)
 
 
+def _panel_side_net_edge(net, face_counts, panel_patch, panel_cell):
+    """``(P, 4) int``: the net edge under each panel side, -1 inside a patch."""
+    out = np.full((len(panel_patch), 4), -1, dtype=np.int64)
+    fe = net.mesh.face_edges
+    f, (i, j) = panel_patch, panel_cell.T
+    nu, nv = face_counts[f, 0], face_counts[f, 1]
+    for side, on in ((0, j == 0), (1, i == nu - 1), (2, j == nv - 1), (3, i == 0)):
+        out[on, side] = fe[f[on], side]
+    return out
+
+
 # ---------------------------------------------------------------------- the layout
-@dataclass
+@immutable_dataclass("use dataclasses.replace(layout, ...) or panel_layout(net, counts) for other counts")
+@dataclass(frozen=True, eq=False, repr=False)
 class PanelLayout:
     """Curvature-line panels of a cyclidic net.
 
@@ -125,7 +137,7 @@ class PanelLayout:
         Panels across each strip.
     face_counts: (m, 2) int
         Panels of each patch along u and v.
-    params: list of (m,) pairs of arrays
+    params: tuple of (m,) pairs of arrays
         ``params[f] = (U, V)``: the iso-line parameters of patch ``f`` (``(nu + 1,)``, ``(nv + 1,)``).
     mesh: QuadMesh
         The panel mesh (``(V, 3)`` vertices, ``(P, 4)`` panels), watertight over the net.
@@ -142,10 +154,17 @@ class PanelLayout:
     vertex_axes: (V, 3) float
         The node axis of every panel vertex: the normal, or on a crease the bisector of the
         two sides' normals.
-    grid_ids: list of (m,) int arrays ``(nu + 1, nv + 1)``
+    grid_ids: tuple of (m,) int arrays ``(nu + 1, nv + 1)``
         Panel-mesh vertex index of every grid point of every patch.
     seam_gap: float
         Largest distance between the two patches' evaluations of a shared boundary point.
+
+    A layout is an immutable value (:mod:`cyclidic_cad.values`): every array is a read-only
+    copy of the argument (``params``/``grid_ids`` become tuples), fields cannot be set
+    (``dataclasses.replace`` gives a changed copy, :func:`panel_layout` one with other counts),
+    and the derived panel-edge data (``edge_axes``, ``edge_on_crease``, ...) is computed once
+    into a private memo as read-only arrays.  ``==`` compares every field exactly; ``hash``
+    agrees (it hashes the net, the counts and the tolerance).
     """
 
     net: CyclidicNet
@@ -167,26 +186,50 @@ class PanelLayout:
     axis_spread: float = 0.0
     tol: Tolerance = field(default_factory=Tolerance)
 
+    _ARRAYS = {"strip_of_edge": np.int64, "counts": np.int64, "face_counts": np.int64, "panel_patch": np.int64,
+               "panel_cell": np.int64, "corner_axes": float, "corner_side": np.int64, "side_vertex": np.int64,
+               "side_axes": float, "vertex_axes": float}
+
+    def __post_init__(self):
+        d = self.__dict__
+        for name, dtype in self._ARRAYS.items():
+            d[name] = frozen(d[name], dtype)
+        d["params"] = tuple((frozen(U, float), frozen(V, float)) for U, V in self.params)
+        d["grid_ids"] = tuple(frozen(g, np.int64) for g in self.grid_ids)
+        for name in ("seam_gap", "closure_error", "axis_spread"):
+            d[name] = float(d[name])
+        init_memo(self)
+
+    # ------------------------------------------------------------------ value semantics
+    def _values(self) -> tuple:
+        return tuple(getattr(self, f.name) for f in fields(self))
+
+    def __eq__(self, other):
+        if not isinstance(other, PanelLayout):
+            return NotImplemented
+        return self is other or same(self._values(), other._values())
+
+    def __hash__(self):
+        return hash((self.net, digest(self.counts), self.tol))
+
+    def __repr__(self) -> str:
+        return (f"PanelLayout({self.mesh.n_faces} panels on {self.net.mesh.n_faces} patches, "
+                f"{self.n_strips} strips)")
+
     # ------------------------------------------------------------------ panel edges
-    @cached_property
+    @memo
     def panel_side_net_edge(self) -> np.ndarray:
         """``(P, 4) int``: the net edge under each panel side, -1 inside a patch."""
-        out = np.full((self.mesh.n_faces, 4), -1, dtype=np.int64)
-        fe = self.net.mesh.face_edges
-        f, (i, j) = self.panel_patch, self.panel_cell.T
-        nu, nv = self.face_counts[f, 0], self.face_counts[f, 1]
-        for side, on in ((0, j == 0), (1, i == nu - 1), (2, j == nv - 1), (3, i == 0)):
-            out[on, side] = fe[f[on], side]
-        return out
+        return _panel_side_net_edge(self.net, self.face_counts, self.panel_patch, self.panel_cell)
 
-    @cached_property
+    @memo
     def edge_net_edge(self) -> np.ndarray:
         """``(E,) int``: the net edge a panel edge lies on (-1 inside a patch)."""
         out = np.full(self.mesh.n_edges, -1, dtype=np.int64)
         out[self.mesh.face_edges.reshape(-1)] = self.panel_side_net_edge.reshape(-1)
         return out
 
-    @cached_property
+    @memo
     def edge_on_crease(self) -> np.ndarray:
         """``(E,) bool``: panel edges on a crease of the net."""
         ne = self.edge_net_edge
@@ -195,7 +238,7 @@ class PanelLayout:
         out[on] = self.net.crease_of_edge[ne[on]] >= 0
         return out
 
-    @cached_property
+    @memo
     def edge_direction(self) -> np.ndarray:
         """``(E,) int``: 0 where the panel edge runs along its patch's u, 1 along v (taken from
         the face on the edge's ``lo -> hi`` side, else the other)."""
@@ -203,7 +246,7 @@ class PanelLayout:
         s = np.where(ef[:, 0] >= 0, es[:, 0], es[:, 1])
         return (s % 2).astype(np.int64)
 
-    @cached_property
+    @memo
     def edge_axes(self) -> np.ndarray:
         """``(E, 2, 3)``: the node axes a beam on each panel edge uses at its ends
         ``edges[:, 0]`` and ``edges[:, 1]``: its patch's normal, the bisector on a crease."""
@@ -223,7 +266,7 @@ class PanelLayout:
         out[cr, 1] = self.vertex_axes[E[cr, 1]]
         return out
 
-    @cached_property
+    @memo
     def edge_axis_keys(self) -> np.ndarray:
         """``(E, 2) int``: identity of the axis used at each end: the vertex side id for a beam
         inside one side, ``S + vertex`` for the crease bisector."""
@@ -532,16 +575,15 @@ def _sides(pmesh, corner_axes, on_crease_side):
 def _build(net, strip_of_edge, counts, tol):
     P, closure = _propagate(net, strip_of_edge, counts, tol)
     pmesh, pp, cells, cax, grid_ids, fc, seam = _assemble(net, strip_of_edge, counts, P, tol)
+    side_net_edge = _panel_side_net_edge(net, fc, pp, cells)
+    on_cr = side_net_edge >= 0
+    on_cr[on_cr] = net.crease_of_edge[side_net_edge[on_cr]] >= 0
+    cs, sv, sa, va, spread = _sides(pmesh, cax, on_cr)
     lay = PanelLayout(net=net, strip_of_edge=strip_of_edge, counts=counts, face_counts=fc,
                       params=[(p[0], p[1]) for p in P], mesh=pmesh, panel_patch=pp, panel_cell=cells,
-                      corner_axes=cax, corner_side=np.zeros((pmesh.n_faces, 4), dtype=np.int64),
-                      side_vertex=np.zeros(0, dtype=np.int64), side_axes=np.zeros((0, 3)),
-                      vertex_axes=np.zeros((pmesh.n_vertices, 3)), grid_ids=grid_ids, seam_gap=seam,
-                      closure_error=closure, tol=tol)
-    on_cr = lay.panel_side_net_edge >= 0
-    on_cr[on_cr] = net.crease_of_edge[lay.panel_side_net_edge[on_cr]] >= 0
-    cs, sv, sa, va, spread = _sides(pmesh, cax, on_cr)
-    lay.corner_side, lay.side_vertex, lay.side_axes, lay.vertex_axes, lay.axis_spread = cs, sv, sa, va, spread
+                      corner_axes=cax, corner_side=cs, side_vertex=sv, side_axes=sa, vertex_axes=va,
+                      grid_ids=grid_ids, seam_gap=seam, closure_error=closure, axis_spread=spread, tol=tol)
+    lay._memo["panel_side_net_edge"] = freeze(side_net_edge)
     return lay
 
 
