@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["arc_extreme", "arc_parameter", "cylinder_support", "convex_slab_max", "polyhedron_edges"]
+__all__ = ["arc_extreme", "arc_extremes", "arc_parameter", "arc_parameters", "cylinder_support", "convex_slab_max",
+           "polyhedron_edges"]
 
 
 def arc_extreme(points, C, A, straight, t0: float, t1: float, m, sense: float = 1.0) -> float:
@@ -53,6 +54,79 @@ def arc_extreme(points, C, A, straight, t0: float, t1: float, m, sense: float = 
     vals.append(np.where(inside, a + sense * R, -sense * np.inf))
     V = np.stack(vals)
     return float(V.max() if sense > 0 else V.min())
+
+
+def _dot(a, b):
+    return np.einsum("...i,...i->...", a, b)
+
+
+def _cross(a, b):
+    """``a x b`` over the last axis (broadcasting; no ``np.cross`` overhead on small batches)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def arc_extremes(points, C, A, straight, t0, t1, m, sense: float = 1.0) -> np.ndarray:
+    """:func:`arc_extreme` of ``b`` members at once: ``points (b, n, 3)``, ``C, A (b, 3)``,
+    ``straight (b, 3)`` (a unit direction for a straight member, NaN rows for an arc; or
+    ``None``: all arcs), ``t0, t1 (b,)``, ``m (b, 3)`` -> ``(b,)``."""
+    P = np.asarray(points, dtype=float)
+    C = np.asarray(C, dtype=float)
+    A = np.asarray(A, dtype=float)
+    m = np.asarray(m, dtype=float)
+    t0 = np.asarray(t0, dtype=float)
+    t1 = np.asarray(t1, dtype=float)
+    t0, t1 = np.minimum(t0, t1), np.maximum(t0, t1)
+    b = len(P)
+    out = np.empty(b)
+    st = np.zeros(b, bool) if straight is None else np.isfinite(np.asarray(straight, dtype=float)[:, 0])
+    pick = np.max if sense > 0 else np.min
+    if st.any():
+        d = np.asarray(straight, dtype=float)[st]
+        base = _dot(P[st], m[st][:, None])                                   # (s, n)
+        dm = _dot(d, m[st])[:, None]
+        out[st] = pick(np.concatenate([base + t0[st, None] * dm, base + t1[st, None] * dm], axis=1), axis=1)
+    cu = ~st
+    if cu.any():
+        P, C, A, m, t0, t1 = P[cu], C[cu, None], A[cu, None], m[cu, None], t0[cu, None], t1[cu, None]
+        z = _dot(P - C, A)
+        c = C + z[..., None] * A
+        r = P - c
+        rho = np.sqrt(_dot(r, r))
+        X = r / np.where(rho > 0, rho, 1.0)[..., None]
+        Y = _cross(A, X)
+        a = _dot(c, m)
+        mx, my = rho * _dot(X, m), rho * _dot(Y, m)
+        R = np.hypot(mx, my)
+        phi = np.arctan2(my, mx) + (0.0 if sense > 0 else np.pi)
+        v0 = a + mx * np.cos(t0) + my * np.sin(t0)
+        v1 = a + mx * np.cos(t1) + my * np.sin(t1)
+        th = phi + 2 * np.pi * np.ceil((t0 - phi) / (2 * np.pi))
+        v2 = np.where(th <= t1, a + sense * R, -sense * np.inf)
+        out[cu] = pick(np.concatenate([v0, v1, v2], axis=1), axis=1)
+    return out
+
+
+def arc_parameters(x, C, A, x0, straight) -> np.ndarray:
+    """:func:`arc_parameter` of ``b`` points at once: ``x, C, A, x0 (b, 3)``, ``straight (b, 3)``
+    (NaN rows for arcs, or ``None``) -> ``(b,)``."""
+    x, C, A, x0 = (np.asarray(v, dtype=float) for v in (x, C, A, x0))
+    out = np.empty(len(x))
+    st = np.zeros(len(x), bool) if straight is None else np.isfinite(np.asarray(straight, dtype=float)[:, 0])
+    if st.any():
+        out[st] = _dot(x[st] - x0[st], np.asarray(straight, dtype=float)[st])
+    cu = ~st
+    if cu.any():
+        C, A = C[cu], A[cu]
+        r0 = x0[cu] - C
+        r0 = r0 - _dot(r0, A)[:, None] * A
+        X = r0 / np.sqrt(_dot(r0, r0))[:, None]
+        Y = _cross(A, X)
+        r = x[cu] - C
+        th = np.arctan2(_dot(r, Y), _dot(r, X))
+        out[cu] = np.where(th < -np.pi / 2, th + 2 * np.pi, th)
+    return out
 
 
 def arc_parameter(x, C, A, x0, straight) -> float:

@@ -22,7 +22,7 @@ from ..arcs import arc_circle
 from ..atomic import atomic_write_text
 from ..net import CyclidicNet
 from ..tolerance import Tolerance
-from .joints import arc_extreme, arc_parameter, convex_slab_max, cylinder_support, polyhedron_edges
+from .joints import arc_extremes, arc_parameters, convex_slab_max, cylinder_support, polyhedron_edges
 from .layout import PanelLayout, panel_layout
 from .solids import (BEAM_FACES, FabricationError, MemberSet, NodeSet, PlanarSolids, beam_solids, member_profiles,
                      member_set, panel_solids)
@@ -320,9 +320,10 @@ class FabricationModel:
         if self.members is not None:
             ms = self.members
             inc = self._vertex_net_edges()
-            for j in np.nonzero(np.isin(vid, list(inc)))[0]:
-                for me in inc[int(vid[j])]:
-                    req[j] = max(req[j], self._member_extent_near(ms, me, P[j], Dp[j], w + (hi - lo)))
+            jj = [(j, me) for j in np.nonzero(np.isin(vid, list(inc)))[0].tolist() for me in inc[int(vid[j])]]
+            if jj:
+                J, ME = np.array(jj).T
+                np.maximum.at(req, J, self._member_extents_near(ms, ME, P[J], Dp[J], w + (hi - lo)))
         if self.nodes is not None:
             nid = self._node_index()
             have = nid[vid] >= 0
@@ -376,28 +377,24 @@ class FabricationModel:
                 out.setdefault(int(v), set()).add(int(ne[pe]))
         return out
 
-    @staticmethod
-    def _member_frame(ms: MemberSet, i: int):
-        """``(C, A, straight, start point, parameter range)`` of member ``i`` of a MemberSet."""
-        if ms.angle[i] == 0.0:
-            L = float(np.linalg.norm(ms.extrusion[i]))
-            return ms.axis_point[i], ms.axis_dir[i], ms.extrusion[i] / L, ms.profile[i, 0], L
-        return ms.axis_point[i], ms.axis_dir[i], None, ms.profile[i, 0], float(ms.angle[i])
-
-    def _member_extent_near(self, ms: MemberSet, i: int, x, m, reach: float) -> float:
-        """Largest ``m . y`` over member ``i`` within about ``reach`` (arc length) of point ``x``."""
-        C, A, st, ref, top = self._member_frame(ms, i)
-        if st is not None:
-            t = float(np.dot(np.asarray(x) - ref, st))
-            win = reach
-        else:
-            t = arc_parameter(x, C, A, ref, None)
-            rho = np.linalg.norm(np.cross(ms.profile[i] - C, A), axis=1).min()
-            win = min(np.pi / 2, 2.0 * reach / max(rho, 1e-300))
-        t0, t1 = max(0.0, t - win), min(top, t + win)
-        if t1 < t0:
-            return -np.inf
-        return arc_extreme(ms.profile[i], C, A, st, t0, t1, m, 1.0)
+    def _member_extents_near(self, ms: MemberSet, I, x, m, reach: float) -> np.ndarray:
+        """``(b,)``: largest ``m . y`` over member ``I[j]`` within about ``reach`` (arc length)
+        of point ``x[j]`` (``I (b,)``, ``x, m (b, 3)``); ``-inf`` where that window is empty."""
+        I = np.asarray(I, dtype=np.int64)
+        straight = ms.angle[I] == 0.0
+        L = np.linalg.norm(ms.extrusion[I], axis=1)
+        st = np.where(straight[:, None], ms.extrusion[I] / np.where(straight, L, 1.0)[:, None], np.nan)
+        top = np.where(straight, L, ms.angle[I])
+        C, A, prof = ms.axis_point[I], ms.axis_dir[I], ms.profile[I]
+        t = arc_parameters(x, C, A, prof[:, 0], st)
+        rho = np.linalg.norm(np.cross(prof - C[:, None], A[:, None]), axis=2).min(axis=1)
+        win = np.where(straight, reach, np.minimum(np.pi / 2, 2.0 * reach / np.maximum(rho, 1e-300)))
+        t0, t1 = np.maximum(0.0, t - win), np.minimum(top, t + win)
+        out = np.full(len(I), -np.inf)
+        ok = ~(t1 < t0)
+        if ok.any():
+            out[ok] = arc_extremes(prof[ok], C[ok], A[ok], st[ok], t0[ok], t1[ok], m[ok], 1.0)
+        return out
 
     def _members(self) -> MemberSet:
         lay = self.layout
@@ -459,42 +456,51 @@ class FabricationModel:
         bottom = self.panels.planes[:, 0]
         # (panel, member, the chord's two corners): the panels along each member, and every
         # panel at a member's ends (the panels beyond the node there reach over its end face)
-        tasks = [(int(p), int(lay.panel_side_net_edge[p, s]), int(s), (int(s) + 1) % 4)
-                 for p, s in np.argwhere(lay.panel_side_net_edge >= 0)]
+        ps, ss = np.nonzero(lay.panel_side_net_edge >= 0)
+        tp, ti = [ps], [lay.panel_side_net_edge[ps, ss]]
+        tca, tcb = [ss], [(ss + 1) % 4]
         pv = self._net_to_panel_vertex
         E = lay.net.mesh.edges
-        at = {}
-        for p, fv in enumerate(lay.mesh.faces.tolist()):
-            for c, v in enumerate(fv):
-                at.setdefault(v, []).append((p, c))
-        for i in range(k):
-            for v in E[i]:
-                for p, c in at.get(int(pv[v]), []):
-                    tasks.append((p, i, -1, c))
+        faces = lay.mesh.faces
+        # every (panel, corner) at a panel vertex, grouped by vertex
+        fv = faces.reshape(-1)
+        order = np.argsort(fv, kind="stable")
+        fv_sorted = fv[order]
+        for j in (0, 1):
+            v = pv[E[:, j]]
+            a = np.searchsorted(fv_sorted, v, side="left")
+            b = np.searchsorted(fv_sorted, v, side="right")
+            cnt = b - a
+            mem = np.repeat(np.arange(k), cnt)
+            pos = order[np.repeat(a, cnt) + np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)]
+            tp.append(pos // 4)
+            ti.append(mem)
+            tca.append(np.full(len(mem), -1))
+            tcb.append(pos % 4)
+        # the old order: panels along the members, then per member (start, end) the panels at its ends
+        TP, TI, CA, CB = (np.concatenate(x).astype(np.int64) for x in (tp, ti, tca, tcb))
+        end = CA < 0
+        st = np.where(straight[:, None], sdir, np.nan)[TI]
+        C, A, X0 = centre[TI], axis[TI], x0[TI]
+        tb = arc_parameters(q[TP, CB], C, A, X0, st)
+        ta = np.where(end, tb, arc_parameters(q[TP, np.where(end, CB, CA)], C, A, X0, st))
+        cur = ~straight[TI]
+        lim = np.where(cur, angle[TI], np.inf)
+        nb, db = bottom[TP, :3], bottom[TP, 3]
         for _ in range(4):
             prof = member_profiles(x0, t, n0, lo - drop, hi - drop, w)
+            rho = np.linalg.norm(np.cross(prof - centre[:, None], axis[:, None]), axis=2).min(axis=1)
+            marg = np.where(end, 0.0, np.where(cur, 2 * w / np.maximum(rho[TI], 1e-300), 2 * w))
+            pts = np.concatenate([(x0 + (lo - drop)[:, None] * n0)[:, None], (x0 + (hi - drop)[:, None] * n0)[:, None],
+                                  prof], axis=1)
+            t0 = np.maximum(np.minimum(ta, tb) - marg, -marg)
+            t1 = np.maximum(ta, tb) + marg
+            te = np.minimum(np.maximum(tb, 0.0), lim)
+            t0 = np.where(end, te, t0)
+            t1 = np.where(end, te, np.minimum(t1, lim + marg))
+            low = arc_extremes(pts[TI], C, A, st, t0, t1, nb, -1.0)
             pen = np.zeros(k)
-            for p, i, ca, cb in tasks:
-                st = sdir[i] if straight[i] else None
-                C, A = centre[i], axis[i]
-                tb = arc_parameter(q[p, cb], C, A, x0[i], st)
-                ta = tb if ca < 0 else arc_parameter(q[p, ca], C, A, x0[i], st)
-                if ca < 0:      # a panel at an end: the member's end section under its plane
-                    marg = 0.0
-                elif st is None:
-                    rho = np.linalg.norm(np.cross(prof[i] - C, A), axis=1).min()
-                    marg = 2 * w / max(rho, 1e-300)
-                else:
-                    marg = 2 * w
-                pts = [x0[i] + (lo - drop[i]) * n0[i], x0[i] + (hi - drop[i]) * n0[i]]
-                pts += list(prof[i])
-                t0, t1 = min(ta, tb) - marg, max(ta, tb) + marg
-                lim = angle[i] if st is None else np.inf
-                t0 = max(t0, -marg)
-                if ca < 0:
-                    t0 = t1 = min(max(tb, 0.0), lim)
-                low = arc_extreme(np.array(pts), C, A, st, t0, min(t1, lim + marg), bottom[p, :3], -1.0)
-                pen[i] = max(pen[i], float(bottom[p, 3] - low))
+            np.maximum.at(pen, TI, db - low)
             if not np.any(pen > 1e-12 * lay.net.mesh.scale):
                 break
             drop = drop + np.maximum(pen, 0.0) * 1.02
@@ -505,7 +511,6 @@ class FabricationModel:
         members most nearly in line run through (they end in one common meridian plane); the
         others end clear of them; all end clear of the node cylinder there."""
         k = len(E)
-        trim = np.zeros((k, 2))
         ch = chord / np.linalg.norm(chord, axis=1, keepdims=True)
         away = np.stack([t, t - 2 * np.einsum("ij,ij->i", t, ch)[:, None] * ch], axis=1)  # (k, 2, 3)
         crease = self.layout.net.crease_of_edge >= 0
@@ -515,6 +520,7 @@ class FabricationModel:
                 ends.setdefault(int(E[i, j]), []).append((i, j))
         nid = self._node_index()
         nd = self.nodes
+        prob_i, prob_e, prob_m, prob_r, near = [], [], [], [], []
         for v, lst in ends.items():
             # two members in line (tangent-continuous) run through, in one common meridian plane;
             # else one runs through (a crease member if there is one) and the others stop at it
@@ -536,40 +542,71 @@ class FabricationModel:
                 if node >= 0:
                     req = float(cylinder_support(nd.base[node], nd.axis[node], nd.radius, nd.heights()[node], m))
                 if (i, ei) not in through:
-                    xv = self.layout.net.mesh.vertices[v]
                     for ti, _ in through:
-                        req = max(req, self._member_extent_near(ms, ti, xv, m, 2 * w + h))
-                if not np.isfinite(req):
+                        near.append((len(prob_i), ti, v))
+                elif not np.isfinite(req):
                     continue
-                trim[i, ei] = self._solve_trim(ms, i, ei, m, req)
+                prob_i.append(i)
+                prob_e.append(ei)
+                prob_m.append(m)
+                prob_r.append(req)
+        trim = np.zeros((k, 2))
+        if not prob_i:
+            return trim
+        I, End, Mv, Req = np.array(prob_i), np.array(prob_e), np.array(prob_m), np.array(prob_r, dtype=float)
+        if near:
+            q, ti, v = np.array(near).T
+            np.maximum.at(Req, q, self._member_extents_near(ms, ti, self.layout.net.mesh.vertices[v], Mv[q],
+                                                            2 * w + h))
+        fin = np.isfinite(Req)
+        if fin.any():
+            trim[I[fin], End[fin]] = self._solve_trims(ms, I[fin], End[fin], Mv[fin], Req[fin])
         return trim
 
-    def _solve_trim(self, ms: MemberSet, i: int, end: int, m, req: float) -> float:
-        """Smallest cut at end ``end`` of member ``i`` after which ``m . x >= req`` on all of it."""
-        C, A, st, _, top = self._member_frame(ms, i)
+    def _solve_trims(self, ms: MemberSet, I, end, m, req) -> np.ndarray:
+        """``(b,)``: for members ``I (b,)`` the smallest cut at their end ``end (b,)`` (0: start,
+        1: end) after which ``m . x >= req`` (``m (b, 3)``, ``req (b,)``) on all of the member
+        near that end: a grid of 33 cuts up to 0.45 of the member, then bisection, all at once."""
+        straight = ms.angle[I] == 0.0
+        L = np.linalg.norm(ms.extrusion[I], axis=1)
+        top = np.where(straight, L, ms.angle[I])
+        st = np.where(straight[:, None], ms.extrusion[I] / np.where(straight, L, 1.0)[:, None], np.nan)
+        C, A, prof = ms.axis_point[I], ms.axis_dir[I], ms.profile[I]
         # only the part near the node can meet what is there (an arc may turn back further on)
-        reach = 2.0 * (float(ms.data["width"][i]) + float(ms.data["height"][i]))
-        if st is None:
-            rho = np.linalg.norm(np.cross(ms.profile[i] - C, A), axis=1).min()
-            reach = min(np.pi / 2, reach / rho)
+        reach = 2.0 * (ms.data["width"][I] + ms.data["height"][I])
+        rho = np.linalg.norm(np.cross(prof - C[:, None], A[:, None]), axis=2).min(axis=1)
+        reach = np.where(straight, reach, np.minimum(np.pi / 2, reach / np.where(straight, 1.0, rho)))
 
-        def ok(tau):
-            lo_, hi_ = (tau, min(top, tau + reach)) if end == 0 else (max(0.0, top - tau - reach), top - tau)
-            return arc_extreme(ms.profile[i], C, A, st, lo_, hi_, m, -1.0) >= req
+        def ok(tau, sel):
+            tp, rc, e = top[sel], reach[sel], end[sel]
+            lo_ = np.where(e == 0, tau, np.maximum(0.0, tp - tau - rc))
+            hi_ = np.where(e == 0, np.minimum(tp, tau + rc), tp - tau)
+            return arc_extremes(prof[sel], C[sel], A[sel], st[sel], lo_, hi_, m[sel], -1.0) >= req[sel]
 
-        if ok(0.0):
-            return 0.0
-        steps = np.linspace(0.0, 0.45 * top, 33)
-        good = [j for j in range(1, 33) if ok(steps[j])]
-        if not good:
+        b = len(I)
+        out = np.zeros(b)
+        todo = np.nonzero(~ok(np.zeros(b), np.arange(b)))[0]
+        if not todo.size:
+            return out
+        n = len(todo)
+        steps = np.linspace(0.0, 0.45 * top[todo], 33, axis=1)          # (n, 33)
+        rep = np.repeat(todo, 32)
+        good = ok(steps[:, 1:].reshape(-1), rep).reshape(n, 32)
+        bad = ~good.any(axis=1)
+        if bad.any():
+            i, e = int(I[todo[bad][0]]), int(end[todo[bad][0]])
             raise FabricationError(f"member {ms.names[i]} is too short for the members/nodes it meets at its "
-                                   f"{'start' if end == 0 else 'end'}; use narrower members or smaller nodes",
+                                   f"{'start' if e == 0 else 'end'}; use narrower members or smaller nodes",
                                    parameter="member_width")
-        a, b = steps[good[0] - 1], steps[good[0]]
+        g = good.argmax(axis=1) + 1
+        r = np.arange(n)
+        a, c = steps[r, g - 1], steps[r, g]
         for _ in range(50):
-            mid = 0.5 * (a + b)
-            a, b = (a, mid) if ok(mid) else (mid, b)
-        return b
+            mid = 0.5 * (a + c)
+            fine = ok(mid, todo)
+            a, c = np.where(fine, a, mid), np.where(fine, mid, c)
+        out[todo] = c
+        return out
 
     def _member_names(self) -> list:
         mesh = self.layout.net.mesh

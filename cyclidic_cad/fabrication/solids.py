@@ -416,6 +416,30 @@ def rotate_about(x, C, A, ang):
     return C + c * r + s * np.cross(A, r) + (1 - c) * np.einsum("...i,...i->...", A, r)[..., None] * A
 
 
+def _classify_segments(p, q, C, A, eps):
+    """:func:`_classify_segment` of ``k`` segments at once (``p, q, C, A (k, 3)``): a list of dicts."""
+    zp, zq = np.einsum("ij,ij->i", p - C, A), np.einsum("ij,ij->i", q - C, A)
+    rp = np.linalg.norm((p - C) - zp[:, None] * A, axis=1)
+    rq = np.linalg.norm((q - C) - zq[:, None] * A, axis=1)
+    dz, dr = zq - zp, rq - rp
+    ln = np.hypot(dz, dr)
+    loc = C + zp[:, None] * A
+    plane = np.abs(dz) <= eps * ln
+    cyl = ~plane & (np.abs(dr) <= eps * ln)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        semi = np.arctan(dr / dz)
+    out = []
+    for i in range(len(p)):
+        if plane[i]:
+            out.append({"type": "plane", "point": loc[i], "normal": A[i].copy()})
+        elif cyl[i]:
+            out.append({"type": "cylinder", "location": loc[i], "axis": A[i].copy(), "radius": rp[i]})
+        else:
+            out.append({"type": "cone", "location": loc[i], "axis": A[i].copy(), "radius": rp[i],
+                        "semi_angle": float(semi[i])})
+    return out
+
+
 def member_set(x0, x1, t0, n0, centre, axis, angle, lower, upper, width: float, names, eps: float, trim=None):
     """Members along circle arcs ``x0 -> x1`` (tangent ``t0`` and node axis ``n0`` at ``x0``;
     circle ``centre``, unit ``axis`` (right-handed from ``x0`` to ``x1``), ``angle``).
@@ -430,65 +454,78 @@ def member_set(x0, x1, t0, n0, centre, axis, angle, lower, upper, width: float, 
     angle = np.array(angle, dtype=float)
     x0 = np.array(x0, dtype=float)
     x1 = np.array(x1, dtype=float)
+    centre = np.asarray(centre, dtype=float)
+    axis = np.asarray(axis, dtype=float)
     base = np.stack([x0 + lower[:, None] * n0, x0 + upper[:, None] * n0], axis=1)
+    st = angle == 0.0
     if trim is not None:
         trim = np.asarray(trim, dtype=float)
-        for i in np.nonzero(np.any(trim != 0, axis=1))[0]:
-            if angle[i] == 0.0:
-                L = np.linalg.norm(x1[i] - x0[i])
-                d = (x1[i] - x0[i]) / L
-                prof[i] += trim[i, 0] * d
-                base[i] += trim[i, 0] * d
-                x0[i] = x0[i] + trim[i, 0] * d
-                x1[i] = x1[i] - trim[i, 1] * d
-                left = L - trim[i, 0] - trim[i, 1]
-            else:
-                C, A = centre[i], axis[i]
-                prof[i] = rotate_about(prof[i], C, A, trim[i, 0])
-                base[i] = rotate_about(base[i], C, A, trim[i, 0])
-                x1[i] = rotate_about(x1[i], C, A, -trim[i, 1])
-                x0[i] = rotate_about(x0[i], C, A, trim[i, 0])
-                angle[i] -= trim[i, 0] + trim[i, 1]
-                left = angle[i]
-            if not left > 0:
-                raise FabricationError(f"member {names[i]} is too short for the members/nodes it meets at its ends",
-                                       parameter="member_width")
-    surfaces = []
+        cut = np.any(trim != 0, axis=1)
+        left = np.ones(k)
+        s = np.nonzero(cut & st)[0]
+        if s.size:
+            L = np.linalg.norm(x1[s] - x0[s], axis=1)
+            d = (x1[s] - x0[s]) / L[:, None]
+            t_0, t_1 = trim[s, 0, None], trim[s, 1, None]
+            prof[s] += t_0[:, None] * d[:, None]
+            base[s] += t_0[:, None] * d[:, None]
+            x0[s] = x0[s] + t_0 * d
+            x1[s] = x1[s] - t_1 * d
+            left[s] = L - trim[s, 0] - trim[s, 1]
+        c = np.nonzero(cut & ~st)[0]
+        if c.size:
+            C, A = centre[c], axis[c]
+            prof[c] = rotate_about(prof[c], C[:, None], A[:, None], trim[c, 0, None, None])
+            base[c] = rotate_about(base[c], C[:, None], A[:, None], trim[c, 0, None, None])
+            x1[c] = rotate_about(x1[c], C, A, -trim[c, 1, None])
+            x0[c] = rotate_about(x0[c], C, A, trim[c, 0, None])
+            angle[c] -= trim[c, 0] + trim[c, 1]
+            left[c] = angle[c]
+        bad = np.nonzero(cut & ~(left > 0))[0]
+        if bad.size:
+            raise FabricationError(f"member {names[bad[0]]} is too short for the members/nodes it meets at its ends",
+                                   parameter="member_width")
     extr = np.zeros((k, 3))
     radius = np.full(k, np.inf)
-    for i in range(k):
-        if angle[i] == 0.0:
-            extr[i] = x1[i] - x0[i]
-            d = extr[i] / np.linalg.norm(extr[i])
-            s = [{"type": "plane", "point": prof[i, 0].copy(), "normal": -d},
-                 {"type": "plane", "point": x1[i] + (prof[i, 0] - x0[i]), "normal": d}]
-            for j in range(4):
-                p, q = prof[i, j], prof[i, (j + 1) % 4]
-                nn = np.cross(q - p, d)
-                s.append({"type": "plane", "point": p.copy(), "normal": nn / np.linalg.norm(nn)})
-            surfaces.append(s)
-            continue
-        C, A = centre[i], axis[i]
-        rel = prof[i] - C
-        z = rel @ A
-        rad = rel - z[:, None] * A
-        rr = np.linalg.norm(rad, axis=1)
-        ref = x0[i] - C - np.dot(x0[i] - C, A) * A
-        if np.any(rad @ ref <= 0) or np.any(rr <= eps * np.linalg.norm(ref)):
-            raise FabricationError(f"member {names[i]}: its cross-section reaches the axis of its circle (radius "
-                                   f"{np.linalg.norm(ref):.4g}); use a smaller member height/width or offset",
+    surfaces = [None] * k
+    s = np.nonzero(st)[0]
+    if s.size:
+        extr[s] = x1[s] - x0[s]
+        d = extr[s] / np.linalg.norm(extr[s], axis=1, keepdims=True)
+        far = x1[s] + (prof[s, 0] - x0[s])
+        nn = np.cross(np.roll(prof[s], -1, axis=1) - prof[s], d[:, None])
+        nn /= np.linalg.norm(nn, axis=2, keepdims=True)
+        for r, i in enumerate(s.tolist()):
+            surfaces[i] = ([{"type": "plane", "point": prof[i, 0].copy(), "normal": -d[r]},
+                            {"type": "plane", "point": far[r], "normal": d[r]}]
+                           + [{"type": "plane", "point": prof[i, j].copy(), "normal": nn[r, j]} for j in range(4)])
+    c = np.nonzero(~st)[0]
+    if c.size:
+        C, A = centre[c], axis[c]
+        rel = prof[c] - C[:, None]
+        z = np.einsum("kij,kj->ki", rel, A)
+        rad = rel - z[..., None] * A[:, None]
+        rr = np.linalg.norm(rad, axis=2)
+        ref = x0[c] - C - np.einsum("ij,ij->i", x0[c] - C, A)[:, None] * A
+        nref = np.linalg.norm(ref, axis=1)
+        bad = np.any(np.einsum("kij,kj->ki", rad, ref) <= 0, axis=1) | np.any(rr <= eps * nref[:, None], axis=1)
+        if bad.any():
+            r = int(np.nonzero(bad)[0][0])
+            raise FabricationError(f"member {names[c[r]]}: its cross-section reaches the axis of its circle (radius "
+                                   f"{nref[r]:.4g}); use a smaller member height/width or offset",
                                    parameter="member_height")
-        radius[i] = np.linalg.norm(ref)
+        radius[c] = nref
         m0 = np.cross(A, ref)
-        m0 /= np.linalg.norm(m0)
-        ca, sa = np.cos(angle[i]), np.sin(angle[i])
-        r1 = ca * ref + sa * np.cross(A, ref)
-        m1 = np.cross(A, r1) / np.linalg.norm(r1)
-        s = [{"type": "plane", "point": x0[i].copy(), "normal": -m0},
-             {"type": "plane", "point": x1[i].copy(), "normal": m1}]
-        for j in range(4):
-            s.append(_classify_segment(prof[i, j], prof[i, (j + 1) % 4], C, A, eps))
-        surfaces.append(s)
+        m0 /= np.linalg.norm(m0, axis=1, keepdims=True)
+        ca, sa = np.cos(angle[c]), np.sin(angle[c])
+        r1 = ca[:, None] * ref + sa[:, None] * np.cross(A, ref)
+        m1 = np.cross(A, r1) / np.linalg.norm(r1, axis=1, keepdims=True)
+        P, Q = prof[c], np.roll(prof[c], -1, axis=1)
+        seg = _classify_segments(P.reshape(-1, 3), Q.reshape(-1, 3), np.repeat(C, 4, axis=0),
+                                 np.repeat(A, 4, axis=0), eps)
+        for r, i in enumerate(c.tolist()):
+            surfaces[i] = [{"type": "plane", "point": x0[i].copy(), "normal": -m0[r]},
+                           {"type": "plane", "point": x1[i].copy(), "normal": m1[r]}] + seg[4 * r:4 * r + 4]
     curved = angle > 0
     arc_len = np.linalg.norm(x1 - x0, axis=1)
     arc_len[curved] = radius[curved] * angle[curved]
