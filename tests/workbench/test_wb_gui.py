@@ -70,7 +70,8 @@ def test_workbench_activates_and_every_command_runs(smoke):
     assert smoke["workbench"] == "CyclidicWorkbench"
     expected = {"Cyclidic_" + k for k in ("Torus", "Sphere", "Cylinder", "Cone", "Revolution", "Moulding", "Monge",
                                           "MeshFromFile", "Mobius", "Net", "Crease", "Fair", "Panels", "Beams",
-                                          "Members", "ExportStep", "ImportStep")}
+                                          "Members", "ExportStep", "ImportStep", "Thickness", "NetFromFace",
+                                          "FemAnalysis")}
     assert set(smoke["ran"]) == expected
     assert smoke["invalid"] == []
     for prefix in ("TorusMesh", "FileMesh", "MobiusMesh", "CyclidicNet", "Panels", "Beams", "Members"):
@@ -82,6 +83,32 @@ def test_saved_gui_document_reopens_with_its_view_providers(smoke):
     assert set(vp) == set(smoke["objects"])
     assert all(v.startswith("freecad.cyclidic_wb.gui.viewproviders.ViewProvider") for v in vp.values())
     assert smoke["reopened_invalid"] == []
+
+
+def test_task_panels_refuse_bad_values_in_the_panel_and_store_good_ones(smoke):
+    """Each panel opens in the task view; an invalid value keeps it open with the reason shown
+    in it (accept() False, nothing stored), a valid one is stored and closes it."""
+    pn = smoke["panels"]
+    for name in ("Cyclidic_Crease", "Cyclidic_Thickness", "Cyclidic_NetFromFace", "Cyclidic_FemAnalysis"):
+        p = pn[name]
+        assert p["opened"] and p["bad_accept"] is False and p["open_after_bad"], (name, p)
+        assert p["message"], name
+        assert p["good_accept"] is True and not p["open_after_good"], (name, p)
+    assert "must not be 0" in pn["Cyclidic_Crease"]["message"] and pn["Cyclidic_Crease"]["after_bad"] == []
+    assert "focal point" in pn["Cyclidic_Thickness"]["message"]
+    assert pn["Cyclidic_Thickness"]["after_bad"] == [0.0, "positive"]
+    assert "target edge length must be >= 0" in pn["Cyclidic_NetFromFace"]["message"]
+    assert "shell thickness must be > 0" in pn["Cyclidic_FemAnalysis"]["message"]
+    assert pn["Cyclidic_Fair"]["good_accept"] is True and smoke["fair_mode"] == "Angles"
+    assert smoke["thick"] == {"type": "Solid", "valid": True, "t": 50.0}
+    assert pn["thickness_off"]["good_accept"] is True
+    assert smoke["face_nets"] and all(n["valid"] and n["faces"] > 0 and "Invalid" not in n["state"]
+                                      for n in smoke["face_nets"])
+    assert "Fem::FemAnalysis" in smoke["fem_objects"] and "Fem::FemMeshShapeNetgenObject" not in smoke["fem_objects"]
+    # the boundary crease: refused in the panel with the core's reason, cancelled, nothing stored
+    b = pn["crease_boundary"]
+    assert b["bad_accept"] is False and "boundary" in b["message"] and b["reject"] and not b["open_after_reject"]
+    assert "Traceback" not in smoke["_console"]
 
 
 def test_crease_command_creases_the_picked_edge(smoke):

@@ -108,6 +108,7 @@ def export_step(doc, path: str, model_name: str | None = None):
 
 def _export(groups, path, model_name):
     from cyclidic_cad.atomic import atomic_path
+    active = FreeCAD.ActiveDocument
     try:
         scratch = FreeCAD.newDocument("CyclidicExport", hidden=True)
     except TypeError:  # a FreeCAD without hidden documents
@@ -145,4 +146,6 @@ def _export(groups, path, model_name):
                 raise OSError(f"FreeCAD wrote no STEP data for {path}")
     finally:
         FreeCAD.closeDocument(scratch.Name)
+        if active is not None and active.Name in FreeCAD.listDocuments():   # closing the scratch
+            FreeCAD.setActiveDocument(active.Name)                           # left none active
     return {g: sum(len(items) for _, items in v) for g, v in groups.items()}

@@ -1,8 +1,9 @@
 """Commands of the workbench (GUI only).
 
-Every dialog goes through a module-level function (:func:`ask_open_file`, :func:`ask_save_file`,
-:func:`ask_angle`), so a macro or a test can replace it and run any command without a modal
-dialog.
+Commands that take parameters (crease, fair, net from face, thickness, FEM) open a task panel
+(:mod:`freecad.cyclidic_wb.gui.panels`) that checks the values before anything is stored.  File
+dialogs go through module-level functions (:func:`ask_open_file`, :func:`ask_save_file`), so a
+macro or a test can replace them and run any command without a modal dialog.
 """
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ import FreeCADGui
 
 from .. import icon, make
 
-__all__ = ["COMMANDS", "PRIMITIVES", "register", "ask_open_file", "ask_save_file", "ask_angle",
-           "selected_objects", "selected_edges"]
+__all__ = ["COMMANDS", "PRIMITIVES", "register", "ask_open_file", "ask_save_file", "selected_objects",
+           "selected_edges"]
 
 PRIMITIVES = ["Torus", "Sphere", "Cylinder", "Cone", "Revolution", "Moulding", "Monge"]
 
@@ -32,13 +33,6 @@ def ask_save_file(title: str, filters: str):
     from PySide import QtGui
     res = QtGui.QFileDialog.getSaveFileName(_main_window(), title, "", filters)
     return res[0] if isinstance(res, tuple) else res
-
-
-def ask_angle(title: str, label: str, default: float = 15.0):
-    """A crease angle in degrees, or ``None`` when cancelled."""
-    from PySide import QtGui
-    val, ok = QtGui.QInputDialog.getDouble(_main_window(), title, label, default, -179.0, 179.0, 4)
-    return float(val) if ok else None
 
 
 # ---------------------------------------------------------------------- selection
@@ -175,48 +169,81 @@ class CommandNet(_Command):
             make.make_net(m)
 
 
-class CommandNetFromFace(_Command):
+class _PanelCommand(_Command):
+    """A command whose parameters come from a task panel: :meth:`panel` makes it (or returns
+    None after saying why, e.g. nothing selected); the panel's ``accept()`` stores."""
+
+    def Activated(self):
+        doc = FreeCAD.ActiveDocument
+        panel = self.panel(doc)
+        if panel is not None:
+            from .panels import show
+            show(panel)
+
+    def panel(self, doc):  # pragma: no cover - overridden
+        raise NotImplementedError
+
+
+def _selected_nets(menu):
+    nets = [o for o in FreeCADGui.Selection.getSelection() if _type(o) == "Cyclidic::Net"] \
+        or selected_objects({"Cyclidic::Net"})
+    if not nets:
+        FreeCAD.Console.PrintWarning(f"{menu}: select a cyclidic net first\n")
+    return nets
+
+
+class CommandNetFromFace(_PanelCommand):
     NAME, ICON, MENU = "Cyclidic_NetFromFace", "Net", "Cyclidic net from face"
     TIP = ("Select a face of any shape: it is remeshed along its curvature lines into a circular mesh "
-           "(Target = edge length in the property view) and a cyclidic net fitted to it")
+           "(the target edge length in the task panel) and a cyclidic net fitted to it")
 
-    def run(self, doc):
+    def panel(self, doc):
         faces = [(sx.Object, name) for sx in FreeCADGui.Selection.getSelectionEx()
                  for name in sx.SubElementNames if name.startswith("Face")]
         if not faces:
             FreeCAD.Console.PrintWarning("Cyclidic net from face: select a face of a shape in the 3D view first\n")
-            return
-        for obj, name in faces:
-            net = make.make_net_from_face(obj, name)
-            FreeCAD.Console.PrintMessage(f"{net.Label}: cyclidic net on {obj.Label}.{name}\n")
+            return None
+        from .panels import NetFromFacePanel
+        return NetFromFacePanel(doc, faces)
 
 
-class CommandCrease(_Command):
+class CommandCrease(_PanelCommand):
     NAME, ICON, MENU = "Cyclidic_Crease", "Crease", "Crease through selected edges"
     TIP = ("Select edges of a net in the 3D view: each becomes a crease polyline (grown straight to the "
-           "boundary) with the angle you enter (degrees, positive = ridge)")
+           "boundary) with the angle you enter in the task panel (degrees, positive = ridge)")
 
-    def run(self, doc):
+    def panel(self, doc):
         picked = selected_edges()
         if not picked:
             FreeCAD.Console.PrintWarning("Crease: select one or more edges of a cyclidic net first\n")
-            return
-        angle = ask_angle("Crease angle", "Crease angle in degrees (positive = ridge):", 15.0)
-        if angle is None:
-            return
-        for net, pairs in picked:
-            polys = make.add_crease(net, pairs, angle)
-            FreeCAD.Console.PrintMessage(f"{net.Label}: {len(polys)} crease polyline(s) at {angle} deg\n")
+            return None
+        from .panels import CreasePanel
+        return CreasePanel(doc, picked)
 
 
-class CommandFair(_Command):
+class CommandFair(_PanelCommand):
     NAME, ICON, MENU = "Cyclidic_Fair", "Fair", "Fair the net"
     TIP = "Choose the frame that minimises the fairness energy (sum of curvature squared along the arcs)"
 
-    def run(self, doc):
-        for n in selected_objects({"Cyclidic::Net"}):
-            res = make.fair_net(n, recompute=False)
-            FreeCAD.Console.PrintMessage(f"{n.Label}: fairness {res.energy_before:.6g} -> {res.energy_after:.6g}\n")
+    def panel(self, doc):
+        nets = _selected_nets(self.MENU)
+        if not nets:
+            return None
+        from .panels import FairPanel
+        return FairPanel(doc, nets)
+
+
+class CommandThickness(_PanelCommand):
+    NAME, ICON, MENU = "Cyclidic_Thickness", "Net", "Thickness"
+    TIP = ("The exact thick solid of the selected net (offset cyclide patches, exact side cones, mitred creases); "
+           "thickness and side in the task panel")
+
+    def panel(self, doc):
+        nets = _selected_nets(self.MENU)
+        if not nets:
+            return None
+        from .panels import ThicknessPanel
+        return ThicknessPanel(doc, nets)
 
 
 def _fab_command(kind, maker, tip):
@@ -267,35 +294,30 @@ class CommandImportStep(_Command):
         FreeCAD.Console.PrintMessage(f"read {path}: {', '.join(o.Label for o in tops)}\n")
 
 
-class CommandFemAnalysis(_Command):
+class CommandFemAnalysis(_PanelCommand):
     NAME, ICON, MENU = "Cyclidic_FemAnalysis", "Net", "FEM analysis of the net"
-    TIP = ("FreeCAD FEM objects for the selected net's shell: concrete, 80 mm, self-weight, both u sides pinned "
-           "(edit them in the FEM workbench), a Gmsh mesh and the CalculiX solver; mesh and run it there")
+    TIP = ("FreeCAD FEM objects for the selected net's shell (shell thickness, supports, loads in the task panel; "
+           "concrete, edit it in the FEM workbench), a Gmsh mesh and the CalculiX solver; mesh and run it there")
 
-    def run(self, doc):
+    def panel(self, doc):
         nets = [o for o in FreeCADGui.Selection.getSelection() if _type(o) == "Cyclidic::Net"]
         if not nets:
             FreeCAD.Console.PrintError(f"{self.MENU}: select a cyclidic net first\n")
-            return
-        for n in nets:
-            mesh = n.Proxy.quad_mesh(n)
-            g = getattr(mesh, "grid", None)
-            sides = [] if g is None or g.closed_u else ["u_min", "u_max"]
-            sups = [{"grid": sides, "fix": ["ux", "uy", "uz"]}] if sides else []
-            fem = make.make_fem_analysis(n, supports=sups)
-            FreeCAD.Console.PrintMessage(
-                f"{n.Label}: FEM analysis {fem['analysis'].Label} ({'pinned ' + ', '.join(sides) if sides else 'no supports: add them'}); "
-                f"mesh {fem['mesh'].Label} with Gmsh, then run {fem['solver'].Label}\n")
+            return None
+        from .panels import FemPanel
+        return FemPanel(doc, nets)
 
 
 COMMANDS = ([_primitive_command(k) for k in PRIMITIVES]
             + [CommandMeshFromFile, CommandMobius, CommandNet, CommandNetFromFace, CommandCrease, CommandFair,
+               CommandThickness,
                _fab_command("Panels", make.make_panels, "Planar panels along the curvature lines of the selected net"),
                _fab_command("Beams", make.make_beams, "Torsion-free planar beams on the panel edges"),
                _fab_command("Members", make.make_members, "Curved members along the net's arcs"),
                CommandExportStep, CommandImportStep, CommandFemAnalysis])
 MESH_COMMANDS = [c.NAME for c in COMMANDS[:len(PRIMITIVES) + 1]]
-NET_COMMANDS = ["Cyclidic_Mobius", "Cyclidic_Net", "Cyclidic_NetFromFace", "Cyclidic_Crease", "Cyclidic_Fair"]
+NET_COMMANDS = ["Cyclidic_Mobius", "Cyclidic_Net", "Cyclidic_NetFromFace", "Cyclidic_Crease", "Cyclidic_Fair",
+                "Cyclidic_Thickness"]
 FAB_COMMANDS = ["Cyclidic_Panels", "Cyclidic_Beams", "Cyclidic_Members", "Cyclidic_ExportStep", "Cyclidic_ImportStep",
                 "Cyclidic_FemAnalysis"]
 
