@@ -2,8 +2,8 @@
 
 Lean by default (measured in ``bench/bench_step.py``): no parameter curves on the edges
 (``write.surfacecurve.mode = 0``; readers rebuild them, exactly for the patch boundaries, which
-are iso-parameter lines) and the text streamed to the file in chunks instead of being held in
-memory several times.  The file is exactly what OCCT serialises (nothing in the text is edited):
+are iso-parameter lines) and the text printed by OCCT straight into the file instead of being
+held in memory several times.  The file is exactly what OCCT serialises (nothing in the text is edited):
 layers by OCCT's own layer pass, reals with 16 decimals through the writer's float format.
 Names OCCT's reader would not give back intact are refused (:func:`step_name_problem`).  :func:`check_step` is
 a cheap validity check of a written file that transfers only the named groups.
@@ -21,7 +21,6 @@ a cheap validity check of a written file that transfers only the named groups.
 from __future__ import annotations
 
 import io
-import operator
 import os
 from dataclasses import dataclass, field
 
@@ -186,23 +185,15 @@ def _step_writer(writer, zero_suppress: bool = False):
     return sw
 
 
-_TO_C_STRING = operator.methodcaller("ToCString")
-#: lines per chunk streamed to the file (a few MB of text)
-_CHUNK_LINES = 50_000
-
-
 def _write_model(writer, path):
-    """Write the translated STEP model of ``writer`` to ``path``: exactly the lines OCCT's
-    ``StepData_StepWriter`` made (what its ``Print`` writes: every line and a newline), streamed
-    chunk by chunk instead of held in memory twice; nothing in the text is changed."""
+    """Write the translated STEP model of ``writer`` to ``path``: exactly the text OCCT's
+    ``StepData_StepWriter.Print`` makes, printed by OCCT straight into the open file (OCP's
+    stream adapter hands it to the file in buffered chunks: the text is never held in memory
+    whole, and no line passes through Python); nothing in the text is changed."""
     sw = _step_writer(writer)
-    n = sw.NbLines()
-    line = sw.Line
-    # OCP decodes each C string as UTF-8: encoding as UTF-8 gives OCCT's bytes back
-    with open(path, "w", encoding="utf-8", newline="\n") as fh:
-        for a in range(1, n + 1, _CHUNK_LINES):
-            b = min(n, a + _CHUNK_LINES - 1)
-            fh.write("\n".join(map(_TO_C_STRING, map(line, range(a, b + 1)))) + "\n")
+    with open(path, "wb") as fh:
+        if not sw.Print(fh):
+            raise OSError(f"OCCT could not write {path}")
 
 
 def _write_model_buffered(writer, path):

@@ -80,9 +80,9 @@ def _translated(model):
     return w, doc
 
 
-def test_streamed_text_is_exactly_what_occt_prints(tmp_path, monkeypatch):
-    """The file is OCCT's own serialisation (StepData_StepWriter.Print of the same model), byte for
-    byte: no text replaced, whatever the chunking; every real reads back to the same double."""
+def test_streamed_text_is_exactly_what_occt_prints(tmp_path):
+    """The file is OCCT's own serialisation (StepData_StepWriter.Print of the same model into
+    memory), byte for byte: no text replaced; every real reads back to the same double."""
     import io
     import re
     res = build_shell(nets.creased_random())
@@ -92,7 +92,6 @@ def test_streamed_text_is_exactly_what_occt_prints(tmp_path, monkeypatch):
         w, _ = _translated(model)
         buf = io.BytesIO()
         assert ST._step_writer(w).Print(buf)
-        monkeypatch.setattr(ST, "_CHUNK_LINES", 7)  # many chunk boundaries
         ST._write_model(w, str(tmp_path / "chunks.step"))
     assert buf.getvalue() == (tmp_path / "chunks.step").read_bytes()
     # 16 decimals: the 17 significant digits that identify a double
