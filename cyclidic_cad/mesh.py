@@ -354,6 +354,15 @@ class QuadMesh(Immutable):
     def _hash(self) -> int:
         return hash((digest(self._vertices), digest(self._faces), self.grid))
 
+    def isclose(self, other: "QuadMesh", tol: Tolerance = DEFAULT_TOLERANCE) -> bool:
+        """The same mesh up to rounding: equal faces and every vertex within ``tol.degenerate``
+        times the mesh size of the other's (the grid structure is not compared)."""
+        if not isinstance(other, QuadMesh) or not same(self._faces, other._faces) \
+                or self._vertices.shape != other._vertices.shape:
+            return False
+        d = np.abs(self._vertices - other._vertices).max(initial=0.0)
+        return bool(d <= tol.degenerate * max(self.scale, other.scale))
+
     def __repr__(self) -> str:
         g = "" if self.grid is None else f", grid {self.grid.rows}x{self.grid.cols}"
         return f"QuadMesh({self.n_vertices} vertices, {self.n_faces} faces{g})"

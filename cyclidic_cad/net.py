@@ -144,6 +144,18 @@ class CyclidicNet(Immutable):
     def __hash__(self):
         return hash((self.mesh, self.frame, self.creases, self.tol))
 
+    def isclose(self, other: "CyclidicNet", tol: Tolerance | None = None) -> bool:
+        """The same net up to rounding, however it was defined: meshes close
+        (:meth:`QuadMesh.isclose`), every face's corner-0 frame within ``tol.frame`` (matrix
+        infinity norm) and every edge's crease angle within ``tol.angle`` (``tol``: this net's).
+        Nets with different but equivalent frames (e.g. the default tangent given explicitly)
+        are close though not ``==``."""
+        tol = self.tol if tol is None else tol
+        if not isinstance(other, CyclidicNet) or not self.mesh.isclose(other.mesh, tol):
+            return False
+        return bool(np.abs(self.frames - other.frames).max(initial=0.0) <= tol.frame
+                    and np.abs(self.edge_angle - other.edge_angle).max(initial=0.0) <= tol.angle)
+
     def __repr__(self) -> str:
         c = len(self.creases)
         return (f"CyclidicNet({self.mesh.n_faces} patches, frame at face {self.frame.face} vertex {self.frame.vertex}"

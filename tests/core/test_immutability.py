@@ -342,3 +342,22 @@ def test_value_objects_inside_freecads_python(tmp_path):
     _, version, rest = line[0].split(" ", 2)
     assert rest == "[True, True, True, True, True, True]", line[0]
     assert version.startswith("1.")                        # it did run on FreeCAD's numpy, not the venv's
+
+
+def test_isclose_is_geometric_equality_up_to_the_tolerance():
+    net = make_net()
+    tol = net.tol
+    # the default tangent (the chord of the frame's edge projected on the tangent plane) given explicitly
+    n = np.array(net.frame.normal) / np.linalg.norm(net.frame.normal)
+    mesh = net.mesh
+    c = mesh.vertices[mesh.faces[0, 1]] - mesh.vertices[mesh.faces[0, 0]]
+    t = c - (c @ n) * n
+    explicit = net.with_frame(Frame(0, 0, net.frame.normal, t))
+    assert explicit != net and explicit.isclose(net) and net.isclose(explicit)
+    scale = mesh.scale
+    nudged = net.with_mesh(mesh.with_vertices(mesh.vertices + 0.1 * tol.degenerate * scale))
+    assert nudged != net and nudged.isclose(net) and nudged.mesh.isclose(mesh, tol)
+    far = mesh.with_vertices(mesh.vertices + 10 * tol.degenerate * scale)
+    assert not far.isclose(mesh, tol) and not net.with_mesh(far).isclose(net)
+    assert not net.isclose(net.with_frame(Frame(0, 0, (0.3, 0.2, 0.99)))) and not net.isclose(make_net(angle=17.1))
+    assert not mesh.isclose(QuadMesh(mesh.vertices, mesh.faces[:, ::-1]))
