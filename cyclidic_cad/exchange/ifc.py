@@ -1,21 +1,25 @@
 """IFC4 through ``ifcopenshell``: panels as ``IfcPlate``, beams as ``IfcBeam`` (planar
-``IfcFacetedBrep`` solids, exactly their polyhedra), the cyclide surface as one ``IfcCovering``
+``IfcFacetedBrep`` solids, exactly their polyhedra), the curved members as ``IfcMember``
+(``IfcRevolvedAreaSolid``: the member's rectangular section revolved about its arc's circle axis
+by the arc's angle, exactly the solid of :class:`~cyclidic_cad.fabrication.MemberSet`; an
+``IfcExtrudedAreaSolid`` for a straight boundary), the cyclide surface as one ``IfcCovering``
 (``ROOFING``) whose ``Surface3D`` representation holds one ``IfcRationalBSplineSurfaceWithKnots``
 per patch (the exact poles, weights and knots of :meth:`PatchSet.nurbs`), every element named
 with its stable name and associated with a material per group, all in one
-project -> site -> building -> storey tree, lengths in metres (or millimetres).
-
-Curved members (cones about the arcs' axes) are not written yet.
+project -> site -> building -> storey tree, lengths in metres (or millimetres), angles in
+radians.
 
 >>> import os, tempfile, ifcopenshell
 >>> from cyclidic_cad import primitives, CyclidicNet
 >>> from cyclidic_cad.fabrication import FabricationSpec, fabricate
 >>> from cyclidic_cad.exchange.ifc import write_ifc
 >>> net = CyclidicNet.natural(primitives.torus(R=30, r=10, nu=2, nv=2, u_range=(0, 1), v_range=(0, 1)))
->>> path = write_ifc(os.path.join(tempfile.mkdtemp(), "t.ifc"), fabricate(net, FabricationSpec(counts=2)))
->>> f = ifcopenshell.open(path)
->>> len(f.by_type("IfcPlate")), len(f.by_type("IfcBeam")), len(f.by_type("IfcRationalBSplineSurfaceWithKnots"))
-(16, 40, 4)
+>>> model = fabricate(net, FabricationSpec(counts=2, members=True))
+>>> f = ifcopenshell.open(write_ifc(os.path.join(tempfile.mkdtemp(), "t.ifc"), model))
+>>> len(f.by_type("IfcPlate")), len(f.by_type("IfcBeam")), len(f.by_type("IfcMember"))
+(16, 16, 12)
+>>> len(f.by_type("IfcRevolvedAreaSolid")), len(f.by_type("IfcRationalBSplineSurfaceWithKnots"))
+(12, 4)
 """
 from __future__ import annotations
 
@@ -36,6 +40,42 @@ def _faceted_brep(f, vertices, loops):
     return f.createIfcFacetedBrep(f.createIfcClosedShell(faces))
 
 
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
+def _member_solid(f, profile, axis_point, axis_dir, angle, extrusion):
+    """The exact solid of one member: the section ``profile: (4, 3)`` (a rectangle in a plane
+    through the axis) revolved about the line ``axis_point (3,), axis_dir (3,)`` by ``angle``
+    radians (right-hand rule), or extruded by ``extrusion (3,)`` when ``angle == 0``."""
+    P = np.asarray(profile, dtype=float)
+    if angle != 0.0:
+        O, X = np.asarray(axis_point, dtype=float), _unit(axis_dir)      # local x: the circle's axis
+        rel = P - O
+        radial = rel - np.outer(rel @ X, X)
+        Z = _unit(np.cross(X, radial[np.argmax(np.linalg.norm(radial, axis=1))]))
+    else:
+        O = P[0]
+        Z = _unit(np.cross(P[1] - P[0], P[2] - P[1]))                     # the section's plane normal
+        X = _unit(P[1] - P[0])
+    Y = np.cross(Z, X)
+    uv = [[float(np.dot(p - O, X)), float(np.dot(p - O, Y))] for p in P]
+    pts = [f.createIfcCartesianPoint(c) for c in uv + uv[:1]]
+    area = f.createIfcArbitraryClosedProfileDef("AREA", None, f.createIfcPolyline(pts))
+    place = f.createIfcAxis2Placement3D(f.createIfcCartesianPoint([float(c) for c in O]),
+                                        f.createIfcDirection([float(c) for c in Z]),
+                                        f.createIfcDirection([float(c) for c in X]))
+    if angle != 0.0:
+        axis = f.createIfcAxis1Placement(f.createIfcCartesianPoint([0.0, 0.0, 0.0]),
+                                         f.createIfcDirection([1.0, 0.0, 0.0]))
+        return f.createIfcRevolvedAreaSolid(area, place, axis, float(angle))
+    E = np.asarray(extrusion, dtype=float)
+    depth = float(np.linalg.norm(E))
+    d = [float(np.dot(E, X)) / depth, float(np.dot(E, Y)) / depth, float(np.dot(E, Z)) / depth]
+    return f.createIfcExtrudedAreaSolid(area, place, f.createIfcDirection(d), depth)
+
+
 def _bspline_surface(f, ns):
     nu, nv = ns.weights.shape
     pts = [[f.createIfcCartesianPoint([float(c) for c in ns.points[i, j]]) for j in range(nv)] for i in range(nu)]
@@ -48,19 +88,20 @@ def _bspline_surface(f, ns):
 
 def write_ifc(path, fabrication=None, net=None, name: str = "cyclidic", unit: str = "m",
               materials=None) -> str:
-    """Write a fabrication model (panels, beams) and/or a net's exact surface to IFC4
-    (atomically).  ``materials``: ``{"panels": "glass", "beams": "steel", "surface": ...}``.
-    Returns the path."""
+    """Write a fabrication model (panels, beams, members) and/or a net's exact surface to IFC4
+    (atomically).  ``materials``: ``{"panels": "glass", "beams": "steel", "members": "steel",
+    "surface": ...}``.  Returns the path."""
     ifcopenshell = require("ifcopenshell")
     import ifcopenshell.api as api
     import ifcopenshell.api.project  # noqa: F401
     if net is None and fabrication is not None:
         net = fabrication.layout.net
-    mats = {"panels": "glass", "beams": "steel", "surface": "roof surface", **(materials or {})}
+    mats = {"panels": "glass", "beams": "steel", "members": "steel", "surface": "roof surface", **(materials or {})}
     f = ifcopenshell.api.project.create_file(version="IFC4") if hasattr(api, "project") else ifcopenshell.file(schema="IFC4")
     project = api.run("root.create_entity", f, ifc_class="IfcProject", name=name)
     length = api.run("unit.add_si_unit", f, unit_type="LENGTHUNIT", prefix=None if unit == "m" else "MILLI")
-    api.run("unit.assign_unit", f, units=[length])
+    radian = api.run("unit.add_si_unit", f, unit_type="PLANEANGLEUNIT")
+    api.run("unit.assign_unit", f, units=[length, radian])
     ctx = api.run("context.add_context", f, context_type="Model")
     body = api.run("context.add_context", f, context_type="Model", context_identifier="Body", target_view="MODEL_VIEW",
                    parent=ctx)
@@ -91,6 +132,12 @@ def write_ifc(path, fabrication=None, net=None, name: str = "cyclidic", unit: st
                 continue
             for i, nm in enumerate(solids.names):
                 products.append(element(cls, nm, [_faceted_brep(f, solids.vertices[i], solids.faces)], "Brep", group))
+        ms = fabrication.members
+        if ms is not None:
+            for i, nm in enumerate(ms.names):
+                solid = _member_solid(f, ms.profile[i], ms.axis_point[i], ms.axis_dir[i], float(ms.angle[i]),
+                                      ms.extrusion[i])
+                products.append(element("IfcMember", nm, [solid], "SweptSolid", "members", "MEMBER"))
     if net is not None:
         ps = net.patches
         surfaces = [_bspline_surface(f, ps.nurbs(i)) for i in range(len(ps))]
