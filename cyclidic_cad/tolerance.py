@@ -62,6 +62,16 @@ class Tolerance:
     fair_converged:
         Radians.  :func:`~cyclidic_cad.fairness.fair` stops polishing a minimum when Newton's
         step turns the seed frame by less than this.
+    fit_gap:
+        Fabrication fit (:mod:`cyclidic_cad.fabrication`), relative to the net's size: a
+        penetration of a member into a panel up to this counts as touching (the member drops
+        stop there), and a face plane with another part within this on its far side still
+        separates them.
+    fit_iterations:
+        How many Newton rounds the member drops may take to settle (each round lowers a member
+        by its deepest penetration over the rate at which lowering reduces it there; the drops
+        rise to what they need without overshooting, usually in two to five rounds); a model
+        that does not settle is refused.
     fair_distinct:
         Radians.  Two minima found by :func:`~cyclidic_cad.fairness.fair` whose seed frames
         differ by less than this rotation angle are the same minimum.
@@ -80,6 +90,8 @@ class Tolerance:
     principal_angle: float = math.radians(10.0)
     twist: float = math.radians(2.0)
     corner_angle: float = math.radians(30.0)
+    fit_gap: float = 1e-12
+    fit_iterations: int = 30
 
     def with_(self, **changes) -> "Tolerance":
         """A copy with some fields changed: ``tol.with_(circularity=1e-6)``."""

@@ -67,10 +67,11 @@ def _cross(a, b):
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
-def arc_extremes(points, C, A, straight, t0, t1, m, sense: float = 1.0) -> np.ndarray:
+def arc_extremes(points, C, A, straight, t0, t1, m, sense: float = 1.0, where: bool = False):
     """:func:`arc_extreme` of ``b`` members at once: ``points (b, n, 3)``, ``C, A (b, 3)``,
     ``straight (b, 3)`` (a unit direction for a straight member, NaN rows for an arc; or
-    ``None``: all arcs), ``t0, t1 (b,)``, ``m (b, 3)`` -> ``(b,)``."""
+    ``None``: all arcs), ``t0, t1 (b,)``, ``m (b, 3)`` -> ``(b,)``.  ``where=True``: also the
+    parameter ``(b,)`` at which the extreme is reached."""
     P = np.asarray(points, dtype=float)
     C = np.asarray(C, dtype=float)
     A = np.asarray(A, dtype=float)
@@ -80,13 +81,23 @@ def arc_extremes(points, C, A, straight, t0, t1, m, sense: float = 1.0) -> np.nd
     t0, t1 = np.minimum(t0, t1), np.maximum(t0, t1)
     b = len(P)
     out = np.empty(b)
+    at = np.empty(b)
     st = np.zeros(b, bool) if straight is None else np.isfinite(np.asarray(straight, dtype=float)[:, 0])
     pick = np.max if sense > 0 else np.min
+    arg = np.argmax if sense > 0 else np.argmin
+
+    def take(vals, params, sel):
+        out[sel] = pick(vals, axis=1)
+        if where:
+            at[sel] = np.take_along_axis(params, arg(vals, axis=1)[:, None], axis=1)[:, 0]
+
     if st.any():
         d = np.asarray(straight, dtype=float)[st]
         base = _dot(P[st], m[st][:, None])                                   # (s, n)
         dm = _dot(d, m[st])[:, None]
-        out[st] = pick(np.concatenate([base + t0[st, None] * dm, base + t1[st, None] * dm], axis=1), axis=1)
+        n = base.shape[1]
+        take(np.concatenate([base + t0[st, None] * dm, base + t1[st, None] * dm], axis=1),
+             np.repeat(np.stack([t0[st], t1[st]], axis=1), n, axis=1), st)
     cu = ~st
     if cu.any():
         P, C, A, m, t0, t1 = P[cu], C[cu, None], A[cu, None], m[cu, None], t0[cu, None], t1[cu, None]
@@ -104,8 +115,10 @@ def arc_extremes(points, C, A, straight, t0, t1, m, sense: float = 1.0) -> np.nd
         v1 = a + mx * np.cos(t1) + my * np.sin(t1)
         th = phi + 2 * np.pi * np.ceil((t0 - phi) / (2 * np.pi))
         v2 = np.where(th <= t1, a + sense * R, -sense * np.inf)
-        out[cu] = pick(np.concatenate([v0, v1, v2], axis=1), axis=1)
-    return out
+        n = v0.shape[1]
+        take(np.concatenate([v0, v1, v2], axis=1),
+             np.concatenate([np.repeat(t0, n, axis=1), np.repeat(t1, n, axis=1), th], axis=1), cu)
+    return (out, at) if where else out
 
 
 def arc_parameters(x, C, A, x0, straight) -> np.ndarray:

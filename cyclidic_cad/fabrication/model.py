@@ -25,7 +25,7 @@ from ..tolerance import Tolerance
 from .joints import arc_extremes, arc_parameters, convex_slab_max, cylinder_support, polyhedron_edges
 from .layout import PanelLayout, panel_layout
 from .solids import (BEAM_FACES, FabricationError, MemberSet, NodeSet, PlanarSolids, beam_solids, member_profiles,
-                     member_set, panel_solids)
+                     member_set, panel_solids, rotate_about)
 
 __all__ = ["FabricationSpec", "FabricationModel", "FabricationReport", "fabricate", "BEAM_FAMILIES", "COLORS"]
 
@@ -487,7 +487,13 @@ class FabricationModel:
         cur = ~straight[TI]
         lim = np.where(cur, angle[TI], np.inf)
         nb, db = bottom[TP, :3], bottom[TP, 3]
-        for _ in range(4):
+        planes = self.panels.planes[TP]                                          # (T, 6, 4)
+        gap = self.tol.fit_gap * lay.net.mesh.scale
+        # Newton on the depth of every member: at angle theta its section moves by -rot(theta) n0
+        # per unit of drop, so the deepest point's n . x grows at -n . rot(theta*) n0.  The least
+        # n . x over the member is a minimum of functions linear in the drop (concave), so each
+        # step stays at or below the drop it needs: the drops rise to it and never overshoot
+        for it in range(self.tol.fit_iterations):
             prof = member_profiles(x0, t, n0, lo - drop, hi - drop, w)
             rho = np.linalg.norm(np.cross(prof - centre[:, None], axis[:, None]), axis=2).min(axis=1)
             marg = np.where(end, 0.0, np.where(cur, 2 * w / np.maximum(rho[TI], 1e-300), 2 * w))
@@ -498,12 +504,37 @@ class FabricationModel:
             te = np.minimum(np.maximum(tb, 0.0), lim)
             t0 = np.where(end, te, t0)
             t1 = np.where(end, te, np.minimum(t1, lim + marg))
-            low = arc_extremes(pts[TI], C, A, st, t0, t1, nb, -1.0)
-            pen = np.zeros(k)
-            np.maximum.at(pen, TI, db - low)
-            if not np.any(pen > 1e-12 * lay.net.mesh.scale):
+            low, th = arc_extremes(pts[TI], C, A, st, t0, t1, nb, -1.0, where=True)
+            pen_t = db - low
+            # a panel whose top or side plane has this part of the member on its far side
+            # cannot meet it, whatever its bottom plane says (a panel beyond a ridge at the
+            # member's end: lowering the member would only take it further into that plane)
+            hit = pen_t > gap
+            for f in range(1, planes.shape[1]):
+                if not hit.any():
+                    break
+                h = np.nonzero(hit)[0]
+                clear = arc_extremes(pts[TI[h]], C[h], A[h], st[h], t0[h], t1[h], planes[h, f, :3], -1.0) \
+                    - planes[h, f, 3] >= -gap
+                hit[h[clear]] = False
+            if not hit.any():
                 break
-            drop = drop + np.maximum(pen, 0.0) * 1.02
+            h = np.nonzero(hit)[0]
+            ax_at = np.where(cur[h, None], rotate_about(n0[TI[h]], 0.0, A[h], th[h, None]), n0[TI[h]])
+            slope = -np.einsum("ij,ij->i", nb[h], ax_at)
+            if np.any(slope <= 0):
+                j = h[int(np.argmin(slope))]
+                raise FabricationError(
+                    f"member {self._member_names()[TI[j]]} meets panel {self.panels.names[TP[j]]} where lowering "
+                    "it along its node axes does not take it clear; use smaller members or more panels",
+                    parameter="member_height")
+            step = np.zeros(k)
+            np.maximum.at(step, TI[h], pen_t[h] / slope)
+            drop = drop + step
+        else:
+            raise FabricationError(f"the member drops did not settle in {self.tol.fit_iterations} rounds "
+                                   f"(Tolerance.fit_iterations)", parameter="member_height")
+        self.fit["member_drop_rounds"] = it + 1
         return drop
 
     def _member_trims(self, ms: MemberSet, E, t, chord, straight, pv, w, h) -> np.ndarray:

@@ -67,6 +67,33 @@ def test_no_overlaps_every_pair_by_boolean():
     assert pairs > 300 and worst <= MAX_OVERLAP
 
 
+def test_sphere_shells_no_overlaps():
+    """The sphere_shells design (one sail: ridge and valley creases between spheres of one
+    radius): no overlap, and the members along the creases are lowered just enough, touching
+    the panels along them (OCCT distance ~ 0).  The panels there tilt by half the crease angle
+    against the members' node axes, so lowering a member clears the panels more slowly than it
+    moves; before the drops were solved exactly (Newton on each member's depth) these members
+    kept penetrating their panels' corners by up to 7.7e-7 m^3 per pair."""
+    from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+
+    from cyclidic_cad import designs
+    d = designs.build("sphere_shells", sails=1, faces_around=4)
+    net = CyclidicNet(d.spec.mesh, d.spec.frame, d.spec.creases)
+    m = fabricate(net, FabricationSpec(counts=d.panels, members=True))
+    rep = check_clashes(m)
+    assert rep.overlapping_pairs == 0, rep.overlaps[:5]
+    lay = m.layout
+    crease = np.nonzero(lay.net.crease_of_edge >= 0)[0]
+    assert crease.size >= 4
+    along = {}
+    for p, s_ in np.argwhere(lay.panel_side_net_edge >= 0):
+        along.setdefault(int(lay.panel_side_net_edge[p, s_]), []).append(int(p))
+    for i in crease:
+        mem = S.member_solid(m.members, int(i))
+        gap = min(BRepExtrema_DistShapeShape(mem, S.planar_solid(m.panels, p)).Value() for p in along[int(i)])
+        assert gap < 1e-6 * lay.net.mesh.scale, (m.members.names[i], gap)
+
+
 def test_crease_beams_without_members():
     """Straight beams everywhere (members off): at crease vertices the beams across the crease
     end against the crease beams; elsewhere mitres; no overlap."""
