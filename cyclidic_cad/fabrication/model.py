@@ -759,31 +759,40 @@ class FabricationModel:
             extra={"derived": dict(self.derived), "fit": dict(self.fit)})
 
     def cutting_list(self) -> str:
-        """CSV text: one row per panel, beam and member with its id and dimensions."""
+        """CSV text: one row per panel, beam and member with its id and dimensions.
+
+        Beam ends: ``end0`` / ``end1`` is ``mitre`` (two planes through the node axis, each
+        ``mitre*_plus`` / ``mitre*_minus`` degrees from square about it), ``square`` (one plane
+        through the node axis) or ``stop`` (one plane against the member, beam or node there,
+        square about the node axis: mitre angles 0); ``end*_axis_deg`` is the angle of a
+        one-plane end to the beam's axis (90 = a cross-cut), blank for mitres."""
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(["id", "kind", "length", "overall_length", "width", "height_or_thickness", "area", "volume",
                     "edge0", "edge1", "edge2", "edge3", "radius", "angle_deg", "mitre0_plus", "mitre0_minus",
-                    "mitre1_plus", "mitre1_minus"])
+                    "mitre1_plus", "mitre1_minus", "end0", "end0_axis_deg", "end1", "end1_axis_deg"])
         g = lambda x: f"{x:.6f}"  # noqa: E731
         if self.panels is not None:
             d = self.panels.data
             for i, name in enumerate(self.panels.names):
                 w.writerow([name, "panel", "", "", "", g(d["thickness"][i]), g(d["area"][i]), g(d["volume"][i]),
-                            *(g(d[f"edge{s}"][i]) for s in range(4)), "", "", "", "", "", ""])
+                            *(g(d[f"edge{s}"][i]) for s in range(4)), "", "", "", "", "", "", "", "", "", ""])
         if self.beams is not None:
             d = self.beams.data
+            ang = lambda x: "" if np.isnan(x) else f"{x:.3f}"  # noqa: E731
             for i, name in enumerate(self.beams.names):
+                mitres = [0.0 if d[f"end{e}_cut"][i] == "stop" else d[f"mitre{e}_{s}"][i]
+                          for e in (0, 1) for s in ("plus", "minus")]
                 w.writerow([name, "beam", g(d["length"][i]), g(d["overall_length"][i]), g(d["width"][i]),
                             g(d["height"][i]), "", g(d["volume"][i]), "", "", "", "", "", "",
-                            *(f"{d[k][i]:.3f}" for k in ("mitre0_plus", "mitre0_minus", "mitre1_plus",
-                                                         "mitre1_minus"))])
+                            *(f"{x:.3f}" for x in mitres),
+                            d["end0_cut"][i], ang(d["end0_axis_deg"][i]), d["end1_cut"][i], ang(d["end1_axis_deg"][i])])
         if self.members is not None:
             d = self.members.data
             for i, name in enumerate(self.members.names):
                 w.writerow([name, "member", g(d["arc_length"][i]), "", g(d["width"][i]), g(d["height"][i]), "", "",
                             "", "", "", "", g(d["radius"][i]) if np.isfinite(d["radius"][i]) else "inf",
-                            f"{d['angle_deg'][i]:.6f}", "", "", "", ""])
+                            f"{d['angle_deg'][i]:.6f}", "", "", "", "", "", "", "", ""])
         return buf.getvalue()
 
     def write_cutting_list(self, path) -> str:

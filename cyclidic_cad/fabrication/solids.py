@@ -303,10 +303,18 @@ def beam_solids(p0, p1, a0, a1, key0, key1, lower: float, upper: float, width: f
         raise FabricationError(f"beam {bs.names[bad[0]]} has no positive volume", parameter="beam_width")
     # cut angle from square, per end and side (NaN where the end is a stop plane)
     mitre = np.degrees(np.pi / 2 - np.stack(half, axis=1))
+    # every end: "stop" (one plane against a member, beam or node), "square" (one plane through
+    # the node axis, both halves square), "mitre"; a one-plane end's angle to the beam's axis
+    stopped = np.zeros(n2, bool) if stops is None else np.all(np.isfinite(stops), axis=1)
+    square = ~stopped & np.all(mitre == 0.0, axis=1)
+    cut = np.where(stopped, "stop", np.where(square, "square", "mitre"))
+    to_axis = np.degrees(np.arcsin(np.minimum(1.0, np.abs(np.einsum("ij,ij->i", end_planes[0][:, :3], D)))))
+    to_axis[~(stopped | square)] = np.nan
     bs.data = {"length": L, "overall_length": run.max(axis=1) + 0.0, "height": np.full(k, upper - lower),
                "width": np.full(k, float(width)), "volume": vol,
                "mitre0_plus": mitre[:k, 0], "mitre0_minus": mitre[:k, 1],
-               "mitre1_plus": mitre[k:, 0], "mitre1_minus": mitre[k:, 1]}
+               "mitre1_plus": mitre[k:, 0], "mitre1_minus": mitre[k:, 1],
+               "end0_cut": cut[:k], "end1_cut": cut[k:], "end0_axis_deg": to_axis[:k], "end1_axis_deg": to_axis[k:]}
     # overall length: longest distance along the edge between the two ends
     proj = np.einsum("kvi,ki->kv", V - p0[:, None], eh)
     bs.data["overall_length"] = proj.max(axis=1) - proj.min(axis=1)

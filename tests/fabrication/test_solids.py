@@ -292,10 +292,75 @@ def test_report_and_cutting_list(model):
     beams = [r for r in rows if r["kind"] == "beam"]
     assert all(float(r["length"]) > 0 and float(r["overall_length"]) > 0 for r in beams)
     # mitred beams reach the node axes: at least the edge long; a beam stopped at a member is shorter
-    mitred = [r for r in beams if "nan" not in (r["mitre0_plus"], r["mitre1_plus"])]
+    mitred = [r for r in beams if r["end0"] != "stop" and r["end1"] != "stop"]
     assert all(float(r["overall_length"]) >= float(r["length"]) - 1e-9 for r in mitred)
 
     assert "worst_torsion" in rep.table()
+
+
+def _fit_plane(x):
+    """Unit normal of the least-squares plane through points ``x (n, 3)`` and the largest
+    distance of a point from it."""
+    c = x.mean(axis=0)
+    _, sv, vt = np.linalg.svd(x - c)
+    n = vt[-1]
+    return n, float(np.abs((x - c) @ n).max())
+
+
+@pytest.mark.parametrize("name,members,nodes,joint", [("closed", True, "all", "mitre"), ("open", True, "none", "mitre"),
+                                                      ("crease", False, "none", "mitre"),
+                                                      ("inverted_crease", True, "net", "mitre"),
+                                                      ("open", False, "none", "square")])
+def test_cutting_list_end_cuts(name, members, nodes, joint):
+    """Every beam end in the cutting list says what cut it is, and the numbers are the solid's:
+    the end planes are fitted to the solid's end vertices (not taken from its planes) and
+    compared with the printed angles: a stopped or square end is one plane containing the node
+    axis direction (mitre angles 0) at the printed angle to the beam's axis; a mitred end is two
+    planes through the node axis, each the printed angle from the square cut about it."""
+    m = fabricate(NETS[name], FabricationSpec(counts=(2, 3), panel_thickness=0.02, beam_height=0.06, beam_width=0.015,
+                                              beam_joint=joint, members=members, member_height=0.06, nodes=nodes))
+    B = m.beams
+    lay = m.layout
+    E = lay.mesh.edges[m.beam_edges]
+    X = lay.mesh.vertices
+    axes = lay.edge_axes[m.beam_edges]
+    text = m.cutting_list()
+    assert "nan" not in text
+    rows = {r["id"]: r for r in csv.DictReader(io.StringIO(text)) if r["kind"] == "beam"}
+    assert len(rows) == len(B)
+    seen = set()
+    scale = lay.net.mesh.scale
+    for i, nm in enumerate(B.names):
+        r = rows[nm]
+        eh = X[E[i, 1]] - X[E[i, 0]]
+        eh /= np.linalg.norm(eh)
+        for end, verts, faces in ((0, range(0, 6), ((0, 2, 3, 1), (0, 1, 5, 4))),
+                                  (1, range(6, 12), ((6, 7, 9, 8), (6, 10, 11, 7)))):
+            cut = r[f"end{end}"]
+            seen.add(cut)
+            a = axes[i, end]
+            away = eh if end == 0 else -eh                   # along the beam, away from the node
+            dp = away - (away @ a) * a
+            dp /= np.linalg.norm(dp)
+            if cut in ("stop", "square"):
+                n, flat = _fit_plane(B.vertices[i, list(verts)])
+                assert flat < 1e-12 * scale, (name, nm, end, cut)       # one plane
+                assert abs(n @ a) < 1e-9                                 # it holds the node axis direction
+                assert float(r[f"mitre{end}_plus"]) == 0.0 and float(r[f"mitre{end}_minus"]) == 0.0
+                to_axis = np.degrees(np.arcsin(min(1.0, abs(n @ eh))))
+                assert abs(to_axis - float(r[f"end{end}_axis_deg"])) <= 6e-4, (name, nm, end)
+                if cut == "square":                                      # through the node axis line
+                    p = X[E[i, end]]
+                    assert abs((B.vertices[i, verts[0]] - p) @ n) < 1e-12 * scale
+            else:
+                assert cut == "mitre" and r[f"end{end}_axis_deg"] == ""
+                for half, f in zip(("plus", "minus"), faces):
+                    n, flat = _fit_plane(B.vertices[i, list(f)])
+                    assert flat < 1e-12 * scale and abs(n @ a) < 1e-9
+                    ang = np.degrees(np.arccos(min(1.0, abs(n @ dp))))
+                    assert abs(ang - float(r[f"mitre{end}_{half}"])) <= 6e-4, (name, nm, end, half)
+    # every kind of end is met: stops at members, nodes and (no members) the crease beams
+    assert seen >= ({"stop"} if nodes == "all" else {joint, "stop"} if members or name == "crease" else {joint})
 
 
 def test_cutting_list_file(tmp_path):
