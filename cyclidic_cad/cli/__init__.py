@@ -93,6 +93,7 @@ def parser() -> argparse.ArgumentParser:
                    help="check every pair of fabrication solids for overlap (OCCT Booleans); counts in the report")
     _remesh_args(b)
     _openings_args(b)
+    _regions_args(b)
     b.add_argument("--png-size", default="960x640", metavar="WxH", help="size of the picture (default: 960x640)")
     b.add_argument("--view", default=None, metavar="AZ,EL",
                    help="camera azimuth and elevation of the picture in degrees (default: the template's, or -55,28)")
@@ -116,6 +117,7 @@ def parser() -> argparse.ArgumentParser:
                    help="override a template parameter (repeatable)")
     c.add_argument("--all", action="store_true", help="print every face (default: at most 40, worst first)")
     _openings_args(c)
+    _regions_args(c)
 
     z = sub.add_parser("circularize", help="move the vertices of an OBJ quad mesh until it is circular "
                        "(or planar, or conical)",
@@ -173,6 +175,11 @@ def _openings_args(p):
     p.add_argument("--caps", choices=("sphere", "plane", "none"), default="sphere",
                    help="with --openings: close each opening by an exact spherical (or planar) cap sharing its "
                    "boundary arcs, or leave it open (default: sphere)")
+
+
+def _regions_args(p):
+    from .regions import add_args   # --seams (issue 11 item 5, docs/regions.md)
+    add_args(p)
 
 
 def _openings_option(args):
@@ -251,6 +258,9 @@ def cmd_templates(args, out):
 
 def cmd_build(args, out):
     from .pipeline import BuildOptions, build, load, parse_formats, parse_panels
+    if args.seams is not None:
+        from .regions import run_build
+        return run_build(args, out, designs_tol())
     for name in ("panel_thickness", "beam_height", "beam_width"):
         v = getattr(args, name)
         if v is not None and not (math.isfinite(v) and v > 0):  # None: derived from the model
@@ -311,6 +321,9 @@ def cmd_check(args, out):
     import numpy as np
 
     from .pipeline import load, make_net, measure_net
+    if args.seams is not None:
+        from .regions import run_check
+        return run_check(args, out, designs_tol())
     src = load(args.source, dict(args.sets), circularize=False)
     spec = src.spec
     mesh = spec.mesh

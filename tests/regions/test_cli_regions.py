@@ -1,0 +1,86 @@
+"""``build``/``check --seams`` on the command line (issue 11 item 5)."""
+import importlib.util
+import io
+import json
+
+import numpy as np
+import pytest
+
+from cyclidic_cad.cli import main
+from cyclidic_cad.mesh_io import write_obj
+
+from .conftest import band
+
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("OCP") is None, reason="needs OCP")
+
+SEAMS = "0,1,2,3;24,25,26,27"
+
+
+def run(*argv):
+    out, err = io.StringIO(), io.StringIO()
+    status = main([str(a) for a in argv], stdout=out, stderr=err)
+    return status, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def band_obj(tmp_path_factory):
+    d = tmp_path_factory.mktemp("regions_cli")
+    mesh, _ = band()
+    noisy = mesh.with_vertices(mesh.vertices + 0.01 * np.random.default_rng(3).normal(size=mesh.vertices.shape))
+    write_obj(noisy, str(d / "band.obj"))
+    return d, d / "band.obj"
+
+
+def _report(d, name="band"):
+    with open(d / f"{name}.report.json", encoding="utf-8") as fh:
+        return json.load(fh)
+
+
+def test_build_with_seam_matching(band_obj):
+    d, path = band_obj
+    status, so, se = run("build", path, "--seams", SEAMS, "--out", d / "m")
+    assert status == 0, se
+    rep = _report(d / "m")
+    r = rep["regions"]
+    assert r["regions"] == 2 and r["seam_edges"] == 6 and r["shared_edges"] == 6 and r["gap_edges"] == 0
+    assert r["max_residual"] <= 1e-10 and r["optimize"]["max_circularity"] <= 1e-10
+    assert rep["shell_valid"] and rep["shells"] == 1 and rep["seam_edges_shared"] == 6
+    assert rep["step_groups"] == ["region 0", "region 1", "seams"]
+    assert "only the surface is built" in so
+
+
+def test_build_without_matching_reports_the_gaps(band_obj):
+    d, path = band_obj
+    status, so, se = run("build", path, "--seams", SEAMS, "--no-seam-matching", "--out", d / "g")
+    assert status == 0, se
+    rep = _report(d / "g")
+    r = rep["regions"]
+    assert r["gap_edges"] == 3 and len(r["gaps"]) == 3 and r["max_gap"] > 1e-3
+    assert rep["seam_gap_edges"] == 3 and rep["shells"] == 1 and rep["shell_valid"]
+    assert "seam gaps" in rep["step_groups"]
+    assert so.count("GAP") == 3 and "NOT shared" in so
+    assert all(e["gap"] == pytest.approx(g["gap"]) for e, g in
+               zip([e for e in r["seam_edge_list"] if not e["shared"]], r["gaps"]))
+
+
+def test_check_with_a_json_seam_file(band_obj):
+    d, path = band_obj
+    js = d / "seams.json"
+    js.write_text(json.dumps({"seams": [[0, 1, 2, 3], [24, 25, 26, 27]], "angles_deg": [0, 0]}))
+    status, so, se = run("check", path, "--seams", js)
+    assert status == 0, se
+    assert "6 seam edges shared" in so and "regions ok" in so
+
+
+@pytest.mark.parametrize("seams, text", [("0,1,2,7", "not joined by a mesh edge"),
+                                         ("0,1", "ends at interior vertex 1"),
+                                         ("0,x", "not a comma-separated list")])
+def test_bad_seams_exit_2(band_obj, seams, text):
+    d, path = band_obj
+    status, so, se = run("check", path, "--seams", seams)
+    assert status == 2 and text in se
+
+
+def test_seams_on_a_template_exit_2():
+    status, so, se = run("check", "four_patch_crease", "--seams", "0,1")
+    assert status == 2 and "applies to quad meshes" in se
