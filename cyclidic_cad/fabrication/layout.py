@@ -395,46 +395,57 @@ def _propagate(net, strip_of_edge, counts, tol):
     P = [[None, None] for _ in range(m)]
     ns = len(counts)
     worst = 0.0
-    # faces (and direction) of every strip
-    members = [[] for _ in range(ns)]
-    for f in range(m):
-        for d in (0, 1):
-            members[strip_of_edge[fe[f, d]]].append((f, d))
+    # the face across every side (-1: none), its side there, the Möbius ratio of the shared arc
+    # and the side's chord length: computed for all sides at once, looked up in the walks below
+    e4 = fe.reshape(-1)
+    f4 = np.repeat(np.arange(m), 4)
+    s4 = np.tile(np.arange(4), m)
+    own = (ef[e4, 0] == f4) & (es[e4, 0] == s4)
+    G = np.where(own, ef[e4, 1], ef[e4, 0])
+    GS = np.where(own, es[e4, 1], es[e4, 0])
+    RHO = np.ones(4 * m)
+    inner = G >= 0
+    RHO[inner] = ps.shared_edge_ratio(f4[inner], s4[inner], G[inner], GS[inner])
+    quads = mesh.quads
+    LEN = np.linalg.norm(quads[f4, (s4 + 1) % 4] - quads[f4, s4], axis=1)
+    G, GS, RHO, LEN = G.reshape(m, 4).tolist(), GS.reshape(m, 4).tolist(), RHO.reshape(m, 4), LEN.reshape(m, 4).tolist()
+    # faces (and direction) of every strip, in face order
+    fd_strip = strip_of_edge[fe[:, :2]].reshape(-1)
+    order = np.argsort(fd_strip, kind="stable")
+    cuts = np.searchsorted(fd_strip[order], np.arange(ns + 1))
+    adj_l = adj.tolist()
     for s in range(ns):
-        mem = members[s]
+        mem = [(int(x) >> 1, int(x) & 1) for x in order[cuts[s]:cuts[s + 1]]]
         if not mem:
             continue
         n = int(counts[s])
         # order the strip: walk from an end (a face with a boundary side) if there is one
         start, leave = mem[0], mem[0][1] + 2
         for f, d in mem:
-            if adj[f, d] < 0:
+            if adj_l[f][d] < 0:
                 start, leave = (f, d), d + 2
                 break
-            if adj[f, d + 2] < 0:
+            if adj_l[f][d + 2] < 0:
                 start, leave = (f, d), d
                 break
         chain, seen = [start], {start}
         while True:
             f, d = chain[-1]
-            e = fe[f, leave]
-            own = ef[e, 0] == f and es[e, 0] == leave
-            g, gs = (ef[e, 1], es[e, 1]) if own else (ef[e, 0], es[e, 0])
-            if g < 0 or (int(g), int(gs % 2)) in seen:
+            g, gs = G[f][leave], GS[f][leave]
+            if g < 0 or (g, gs % 2) in seen:
                 break
-            chain.append((int(g), int(gs % 2)))
+            chain.append((g, gs % 2))
             seen.add(chain[-1])
-            leave = int((gs + 2) % 4)
+            leave = (gs + 2) % 4
         if len(seen) != len(mem):
             raise PanelLayoutError(f"strip {s} is not a simple chain of faces (it branches); the mesh is not a "
                                    "quad grid along it", face=mem[0][0])
         # reference: the longest boundary arc across the strip (where the panels are largest),
         # cut into equal arc angles; everything else follows from it
-        quads = mesh.quads
         best, fr, dr, sr = -1.0, None, None, None
         for f, d in chain:
             for side in (d, d + 2):
-                L = float(np.linalg.norm(quads[f, (side + 1) % 4] - quads[f, side]))
+                L = LEN[f][side]
                 if L > best * (1 + 1e-12):
                     best, fr, dr, sr = L, f, d, side
         P[fr][dr] = _dir_params(arc_angle_parameters(ew[fr, sr], n), sr)
@@ -442,19 +453,15 @@ def _propagate(net, strip_of_edge, counts, tol):
         for direction in (dr, dr + 2):
             f, d, side = fr, dr, direction
             while True:
-                e = fe[f, side]
-                if ef[e, 0] == f and es[e, 0] == side:
-                    g, gs = ef[e, 1], es[e, 1]
-                else:
-                    g, gs = ef[e, 0], es[e, 0]
+                g, gs = G[f][side], GS[f][side]
                 if g < 0:
                     break
                 t = _side_params(P[f][d], side)
-                rho = ps.shared_edge_ratio([f], [side], [g], [gs])[0]
+                rho = RHO[f, side]
                 tau = t / (t + rho * (1.0 - t))
                 tau[0], tau[-1] = 0.0, 1.0
                 tg = (1.0 - tau)[::-1]
-                gd = int(gs % 2)
+                gd = gs % 2
                 new = _dir_params(tg, gs)
                 if P[g][gd] is not None:
                     err = float(np.abs(new - P[g][gd]).max())
@@ -468,11 +475,15 @@ def _propagate(net, strip_of_edge, counts, tol):
                             "use count 1 for it", face=int(g))
                     break
                 P[g][gd] = new
-                f, d, side = int(g), gd, int((gs + 2) % 4)
+                f, d, side = g, gd, (gs + 2) % 4
     return P, worst
 
 
 def _assemble(net, strip_of_edge, counts, P, tol):
+    """The panel quad mesh of the per-face parameters ``P``: shared grid points (net vertices,
+    points on net edges, points inside patches) numbered once, evaluated per group of faces with
+    the same grid shape (no loop over faces).  A point on an edge takes the value computed by the
+    last face (in face order) that holds it."""
     mesh = net.mesh
     m = mesh.n_faces
     fv, fe = mesh.faces, mesh.face_edges
@@ -486,66 +497,74 @@ def _assemble(net, strip_of_edge, counts, P, tol):
     fint = (fc[:, 0] - 1) * (fc[:, 1] - 1)
     fbase = nV + nE_pts + np.r_[0, np.cumsum(fint)[:-1]]
     total = nV + nE_pts + int(fint.sum())
-    V = np.zeros((total, 3))
-    grid_ids = [None] * m
-    grid_pts = [None] * m
-    grid_nrm = [None] * m
-    # evaluate grouped by (nu, nv)
+    npan = fc[:, 0] * fc[:, 1]
+    pbase = np.r_[0, np.cumsum(npan)[:-1]]
+    n_pan = int(npan.sum())
+    ngrid = (fc[:, 0] + 1) * (fc[:, 1] + 1)
+    gbase = np.r_[0, np.cumsum(ngrid)[:-1]]
+    # every face's grid ids and points, face after face (row-major inside a face)
+    all_ids = np.empty(int(ngrid.sum()), dtype=np.int64)
+    all_pts = np.empty((len(all_ids), 3))
+    faces = np.empty((n_pan, 4), dtype=np.int64)
+    cax = np.empty((n_pan, 4, 3))
+    cells = np.empty((n_pan, 2), dtype=np.int64)
+    groups = []
     keys = fc[:, 0] * 100003 + fc[:, 1]
-    for k in np.unique(keys):
-        fs = np.nonzero(keys == k)[0]
+    for key in np.unique(keys):
+        fs = np.nonzero(keys == key)[0]
+        nu, nv = (int(x) for x in fc[fs[0]])
+        k = len(fs)
         T = np.stack([P[f][0] for f in fs])
         S = np.stack([P[f][1] for f in fs])
         pts, nrm = _evaluate(ps.homogeneous[fs], T, S)
-        for i, f in enumerate(fs):
-            grid_pts[f] = pts[i]
-            grid_nrm[f] = nrm[i]
-    for f in range(m):
-        nu, nv = fc[f]
-        ids = np.empty((nu + 1, nv + 1), dtype=np.int64)
-        ids[1:nu, 1:nv] = fbase[f] + np.arange((nu - 1) * (nv - 1)).reshape(nu - 1, nv - 1)
-        ids[0, 0], ids[nu, 0], ids[nu, nv], ids[0, nv] = fv[f]
+        ids = np.empty((k, nu + 1, nv + 1), dtype=np.int64)
+        ids[:, 1:nu, 1:nv] = fbase[fs][:, None, None] + np.arange((nu - 1) * (nv - 1)).reshape(1, nu - 1, nv - 1)
+        ids[:, 0, 0], ids[:, nu, 0], ids[:, nu, nv], ids[:, 0, nv] = fv[fs].T
         for side in range(4):
-            e = fe[f, side]
+            e = fe[fs, side]
             n_along = nu if side % 2 == 0 else nv
             pos = np.arange(1, n_along)  # position along the side from corner side -> side+1
-            forward = fv[f, side] == E[e, 0]
-            k = pos - 1 if forward else n_along - 1 - pos
-            gid = ebase[e] + k
+            forward = (fv[fs, side] == E[e, 0])[:, None]
+            gid = ebase[e][:, None] + np.where(forward, pos - 1, n_along - 1 - pos)
             if side == 0:
-                ids[pos, 0] = gid
+                ids[:, pos, 0] = gid
             elif side == 1:
-                ids[nu, pos] = gid
+                ids[:, nu, pos] = gid
             elif side == 2:
-                ids[nu - pos, nv] = gid
+                ids[:, nu - pos, nv] = gid
             else:
-                ids[0, nv - pos] = gid
-        grid_ids[f] = ids
-        V[ids.reshape(-1)] = grid_pts[f].reshape(-1, 3)
-    seam = 0.0
-    for f in range(m):
-        seam = max(seam, float(np.abs(V[grid_ids[f].reshape(-1)] - grid_pts[f].reshape(-1, 3)).max()))
-    # panels
-    panels, pp, cells, cax = [], [], [], []
-    for f in range(m):
-        ids = grid_ids[f]
-        nu, nv = fc[f]
+                ids[:, 0, nv - pos] = gid
+        slot = gbase[fs][:, None] + np.arange((nu + 1) * (nv + 1))
+        all_ids[slot] = ids.reshape(k, -1)
+        all_pts[slot] = pts.reshape(k, -1, 3)
+        # panels of these faces, at their places in face order
         i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
         i, j = i.reshape(-1), j.reshape(-1)
-        panels.append(np.stack([ids[i, j], ids[i + 1, j], ids[i + 1, j + 1], ids[i, j + 1]], axis=1))
-        n = grid_nrm[f]
-        cax.append(np.stack([n[i, j], n[i + 1, j], n[i + 1, j + 1], n[i, j + 1]], axis=1))
-        pp.append(np.full(len(i), f))
-        cells.append(np.stack([i, j], axis=1))
-    faces = np.concatenate(panels)
+        at = (pbase[fs][:, None] + np.arange(nu * nv)).reshape(-1)
+        faces[at] = np.stack([ids[:, i, j], ids[:, i + 1, j], ids[:, i + 1, j + 1], ids[:, i, j + 1]],
+                             axis=2).reshape(-1, 4)
+        cax[at] = np.stack([nrm[:, i, j], nrm[:, i + 1, j], nrm[:, i + 1, j + 1], nrm[:, i, j + 1]],
+                           axis=2).reshape(-1, 4, 3)
+        cells[at] = np.tile(np.stack([i, j], axis=1), (k, 1))
+        groups.append((fs, ids))
+    # a shared point gets the value of the last face holding it (the order faces were written in)
+    V = np.zeros((total, 3))
+    rev = all_ids[::-1]
+    uniq, last = np.unique(rev, return_index=True)
+    V[uniq] = all_pts[::-1][last]
+    seam = float(np.abs(V[all_ids] - all_pts).max(initial=0.0))
+    pp = np.repeat(np.arange(m), npan)
     used = np.zeros(total, dtype=bool)
     used[faces.reshape(-1)] = True
     remap = np.cumsum(used) - 1
     V = V[used]
     faces = remap[faces]
-    grid_ids = [remap[g] for g in grid_ids]
+    grid_ids = [None] * m
+    for fs, ids in groups:
+        for f, g in zip(fs.tolist(), remap[ids]):
+            grid_ids[f] = g
     pmesh = QuadMesh(V, faces)
-    return (pmesh, np.concatenate(pp), np.concatenate(cells), np.concatenate(cax), grid_ids, fc, seam)
+    return (pmesh, pp, cells, cax, grid_ids, fc, seam)
 
 
 def _sides(pmesh, corner_axes, on_crease_side):
