@@ -458,7 +458,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     spec = src.spec
     out_dir = os.path.abspath(opts.out)
     name = opts.name or spec.name or "model"
-    check_name(name, option="--name" if opts.name else "the model's name (set another with --name)")
+    check_name(name, option="--name" if opts.name else "the model's name (set another with --name)",
+               step=not opts.preview)  # a preview writes no STEP (and imports no OCCT)
     in_unit = spec.unit or "m"
     out_unit = opts.unit or in_unit
     if out_unit not in UNIT_METRES:
