@@ -10,8 +10,8 @@
 from .build import FRAME_RULES, RegionsResult, build_regions
 from .gaps import arc_gap, arc_point, combined_patches, point_arc_distance, seam_tangents
 from .matching import CutTransport, RegionTree, SeamMatchingConstraint, region_tree
-from .seams import Region, RegionSplit, SeamError, parse_seams, split_regions
+from .seams import Region, RegionSplit, SeamError, corner_conflicts, parse_seams, split_regions
 
 __all__ = ["build_regions", "RegionsResult", "FRAME_RULES", "split_regions", "RegionSplit", "Region", "SeamError",
-           "parse_seams", "arc_gap", "arc_point", "point_arc_distance", "seam_tangents", "combined_patches",
+           "parse_seams", "corner_conflicts", "arc_gap", "arc_point", "point_arc_distance", "seam_tangents", "combined_patches",
            "SeamMatchingConstraint", "CutTransport", "RegionTree", "region_tree"]

@@ -35,7 +35,7 @@ from ..optimize import circularize
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
 from .gaps import arc_gap, combined_patches, seam_normal_jumps, seam_tangents
 from .matching import CutTransport, SeamMatchingConstraint, corner0_matrix, region_tree
-from .seams import RegionSplit, SeamError, split_regions
+from .seams import RegionSplit, SeamError, corner_conflicts, split_regions
 
 __all__ = ["RegionsResult", "build_regions", "FRAME_RULES"]
 
@@ -239,6 +239,13 @@ def build_regions(mesh, seams=None, frames="carried", *, match_seams: bool = Fal
     angles = _seam_angles(split, seam_angles)
     opt = None
     if match_seams:
+        bad = corner_conflicts(split)
+        if bad:
+            v, k0, k1 = bad[0]
+            raise SeamError(f"at vertex {v} one seam passes with {k0} faces on one side and {k1} on the other: a region's "
+                            "arcs turn by a quarter turn per face, so its two seam arcs leave the vertex at right angles "
+                            "(odd count) or opposite (2 faces), and no frames make both sides meet; run a third seam "
+                            "through it" + (f" ({len(bad)} such vertices)" if len(bad) > 1 else ""), vertex=v)
         reg = split.regions[root]
         if root_frame is None:
             root_frame = seed_frame(reg.mesh, 0)

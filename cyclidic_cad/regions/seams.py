@@ -26,7 +26,7 @@ from ..errors import MeshError
 from ..mesh import QuadMesh
 from ..net import irregular_vertices
 
-__all__ = ["SeamError", "Region", "RegionSplit", "split_regions", "parse_seams"]
+__all__ = ["SeamError", "Region", "RegionSplit", "split_regions", "parse_seams", "corner_conflicts"]
 
 
 class SeamError(MeshError):
@@ -251,3 +251,29 @@ def _runs(mesh, paths, edges, seam_of, pair, count, boundary):
         if run_first[r] < 0:
             run_first[r] = int(np.nonzero(run == r)[0][0])
     return run.astype(np.int64), run_first
+
+
+def corner_conflicts(split: RegionSplit) -> list:
+    """Interior vertices where exactly two seam edges meet and no frames can make the two sides'
+    arcs meet: ``[(vertex, k0, k1), ...]`` with the two regions' face counts there.
+
+    Inside a region the arcs at a vertex turn by a quarter turn from face to face, so a region
+    with ``k`` faces at the vertex has its two seam arcs leave it at right angles (``k`` odd),
+    opposite (``k = 2 mod 4``) or along the same direction (``k = 0 mod 4``).  Both regions must
+    agree; a single seam through a vertex of odd valence never does (``1 + 2``, ``2 + 3``,
+    ``1 + 4``): run a third seam through it.
+    """
+    mesh = split.mesh
+    count = np.bincount(mesh.edges[split.edges].reshape(-1), minlength=mesh.n_vertices)
+    boundary = np.zeros(mesh.n_vertices, dtype=bool)
+    boundary[mesh.boundary_vertices] = True
+    out = []
+    for v in np.nonzero((count == 2) & ~boundary)[0].tolist():
+        fs = np.nonzero(np.any(mesh.faces == v, axis=1))[0]
+        labels, k = np.unique(split.labels[fs], return_counts=True)
+        if len(labels) != 2:
+            continue
+        cls = [(int(x) % 2) if x % 2 else 2 + (int(x) % 4) // 2 for x in k]
+        if cls[0] != cls[1]:
+            out.append((int(v), int(k[0]), int(k[1])))
+    return out

@@ -48,3 +48,29 @@ def dome_regions():
     res = build_regions(mesh, seams, seam_angles=[np.pi / 2] + [0.0] * 4, match_seams=True)
     assert res.converged, res.message
     return mesh, seams, res
+
+
+def straight_path(mesh, start, nxt):
+    """The mesh polyline from ``start`` through ``nxt`` continued straight (to the edge sharing no
+    face with the last one) until it reaches the boundary."""
+    bnd = set(mesh.boundary_vertices.tolist())
+    path = [int(start), int(nxt)]
+    while path[-1] not in bnd:
+        p, v = path[-2], path[-1]
+        nb = set(mesh.edges[(mesh.edges == v).any(axis=1)].reshape(-1).tolist()) - {v}
+        near = set(mesh.faces[np.any(mesh.faces == p, axis=1) & np.any(mesh.faces == v, axis=1)].reshape(-1).tolist())
+        (w,) = nb - near
+        path.append(w)
+    return path
+
+
+def saddle_rays():
+    """The valence-5 saddle and its five rays from the centre to the rim, counter-clockwise."""
+    from cyclidic_cad.net import irregular_vertices
+    from cyclidic_cad.openings.testmeshes import saddle_valence5
+    mesh = saddle_valence5(3)
+    c = int(irregular_vertices(mesh)[0][0])
+    V = mesh.vertices
+    nb = sorted(set(mesh.edges[(mesh.edges == c).any(axis=1)].reshape(-1).tolist()) - {c},
+                key=lambda w: np.arctan2(V[w, 1], V[w, 0]))
+    return mesh, c, [straight_path(mesh, c, w) for w in nb]

@@ -173,3 +173,27 @@ def test_parse_seams():
     assert parse_seams("1,2,3; 4,5") == ((1, 2, 3), (4, 5))
     with pytest.raises(SeamError, match="seam 1"):
         parse_seams("1,2;a,b")
+
+
+def test_valence5_saddle_with_three_seams_through_the_vertex():
+    """Three rays make the valence-5 vertex a corner of regions with 1, 1 and 3 faces there: the
+    seam arcs are mutually orthogonal, the frame crosses with 90 degree creases."""
+    from .conftest import saddle_rays
+    mesh, c, rays = saddle_rays()
+    seams = [rays[0][::-1] + rays[1][1:], rays[2]]
+    res = build_regions(mesh, seams, seam_angles=np.pi / 2, match_seams=True)
+    assert res.converged, res.message
+    assert sorted(int(np.sum(np.any(mesh.faces[r.faces] == c, axis=1))) for r in res.split.regions) == [1, 1, 3]
+    assert res.split.mesh.circularity_residuals().max() <= 1e-10
+    assert res.shared.all() and res.residual.max() <= 1e-10
+    assert np.allclose(np.degrees(res.angle), 90, atol=1e-6)
+
+
+def test_one_seam_through_an_odd_vertex_is_refused_before_optimising():
+    from .conftest import saddle_rays
+    from cyclidic_cad.regions import corner_conflicts
+    mesh, c, rays = saddle_rays()
+    seams = [rays[0][::-1] + rays[2][1:]]               # 2 faces on one side, 3 on the other
+    assert corner_conflicts(split_regions(mesh, seams)) == [(c, 3, 2)]
+    with pytest.raises(SeamError, match=f"at vertex {c} one seam passes with 3 faces on one side and 2"):
+        build_regions(mesh, seams, match_seams=True)
