@@ -49,6 +49,10 @@ class OpeningsResult:
         Per closed strip of the opened mesh (:func:`~cyclidic_cad.openings.strips.closed_strips`),
         the panel parameter ``1/2`` carried once round minus ``1/2``, measured on the net (0: a
         panel layout with several panels across the strip is watertight).
+    shrink: ShrinkResult or None
+        With ``max_opening=``: what :func:`~cyclidic_cad.openings.shrink.shrink_openings` did
+        (``net``, ``openings``, ``closure``, ``caps`` and ``strips`` are then those of the shrunk
+        net; ``shrink.report()`` has the sizes before and after per opening).
     """
 
     net: CyclidicNet | None
@@ -58,6 +62,7 @@ class OpeningsResult:
     caps: list = field(default_factory=list)
     message: str = ""
     strips: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    shrink: object = None
 
     @property
     def converged(self) -> bool:
@@ -99,7 +104,7 @@ def strip_closures(net: CyclidicNet, strips) -> np.ndarray:
 
 def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Tolerance = DEFAULT_TOLERANCE,
                    closure_target: float | None = None, max_iter: int = 300, strip_closure: bool = True,
-                   **optimize_kwargs) -> OpeningsResult:
+                   max_opening: float | None = None, **optimize_kwargs) -> OpeningsResult:
     """Open the mesh around its irregular vertices and build one cyclidic net on it.
 
     Parameters
@@ -121,12 +126,20 @@ def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Toleran
         Also require the panel parameters carried round every closed strip of the opened mesh to
         come back (:mod:`cyclidic_cad.openings.strips`, target ``0.01 * tol.circularity``), so that
         a panel layout with several panels across such a strip exists.
+    max_opening:
+        Then shrink every opening until its loop is no wider than this (mesh units):
+        :func:`~cyclidic_cad.openings.shrink.shrink_openings` (needs ``caps="sphere"``; the
+        result's ``net`` is the refined, partly filled net; ``net=None`` and the message says
+        why when an opening cannot be shrunk).
     optimize_kwargs:
         Passed to :func:`cyclidic_cad.optimize.circularize` (``closeness``, ``fairness``,
         ``boundary``, ``fixed``, ...).
     """
     if caps is not None and caps not in CAP_KINDS:
         raise CyclidicInputError(f"caps must be None or one of {CAP_KINDS}, got {caps!r}", parameter="caps")
+    if max_opening is not None and caps != "sphere":
+        raise CyclidicInputError("max_opening (shrinking the openings) lays rings of quads on each opening's cap "
+                                 f"sphere: it needs caps='sphere', got caps={caps!r}", parameter="max_opening")
     ops = make_openings(mesh, vertices)
     opened = ops.mesh
     target = 0.1 * tol.frame if closure_target is None else float(closure_target)
@@ -164,4 +177,15 @@ def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Toleran
         worst = int(np.argmax([c.gap for c in capl]))
         parts.append(f"{kind} caps, largest gap {capl[worst].gap:.2e} (opening at vertex "
                      f"{int(ops.openings[worst].centres[0])})")
-    return OpeningsResult(net, ops, res, clos, capl, "openings: " + "; ".join(parts), sclos)
+    out = OpeningsResult(net, ops, res, clos, capl, "openings: " + "; ".join(parts), sclos)
+    if max_opening is None:
+        return out
+    from .shrink import ShrinkError, shrink_openings
+    try:
+        sh = shrink_openings(out, max_opening=max_opening, tol=tol)
+    except ShrinkError as err:
+        return OpeningsResult(None, ops, res, clos, capl, f"{out.message}; shrinking to {max_opening:.3g} failed: {err}",
+                              sclos)
+    strips2 = closed_strips(sh.net.mesh) if strip_closure else []
+    return OpeningsResult(sh.net, sh.openings, res, sh.closure, sh.caps, out.message + "; " + sh.message,
+                          strip_closures(sh.net, strips2), sh)
