@@ -172,6 +172,29 @@ def _carried(split, tree, root_frame: Frame, tol, seam_angles=None) -> list:
     return out
 
 
+def _corner_hint(split, tree, angles) -> str:
+    """Why seam matching may be impossible: vertices where three or more seams meet and every region
+    has an odd number of faces (its seam arcs leave at right angles), crossed with creases that are
+    not +-90 degrees (the arcs there depend on the frames only, no vertex motion changes them)."""
+    mesh = split.mesh
+    count = np.bincount(mesh.edges[split.edges].reshape(-1), minlength=mesh.n_vertices)
+    boundary = np.zeros(mesh.n_vertices, dtype=bool)
+    boundary[mesh.boundary_vertices] = True
+    ks = tree.crossing[tree.crossing >= 0]
+    if np.allclose(np.abs(angles[split.seam[ks]]), np.pi / 2):
+        return ""
+    corners = []
+    for v in np.nonzero((count >= 3) & ~boundary)[0].tolist():
+        fs = np.nonzero(np.any(mesh.faces == v, axis=1))[0]
+        if np.all(np.unique(split.labels[fs], return_counts=True)[1] % 2 == 1):
+            corners.append(v)
+    if not corners:
+        return ""
+    return (f"; at vertex {corners[0]}" + (f" (and {len(corners) - 1} more)" if len(corners) > 1 else "")
+            + " every region has an odd number of faces, so the seam arcs there are mutually orthogonal and the "
+            "frame must cross the seams with +-90 degree creases (seam_angles, --seam-angles 90)")
+
+
 def _seam_angles(split, seam_angles) -> np.ndarray:
     """``(number of seams,)`` crease angles from ``None``, one number or one per seam."""
     ns = len(split.seams)
@@ -261,7 +284,7 @@ def build_regions(mesh, seams=None, frames="carried", *, match_seams: bool = Fal
         if not opt.converged:
             return RegionsResult(split, [None] * split.n_regions, [], opt,
                                  message=f"regions: the circular optimisation with seam matching did not converge: "
-                                         f"{opt.message}")
+                                         f"{opt.message}" + _corner_hint(split, tree, angles))
         split = split_regions(opt.mesh, split.seams)
     if per_region is not None:
         rframes = [fr if fr is not None else _region_frame(reg, "natural", tol)

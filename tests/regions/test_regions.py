@@ -197,3 +197,12 @@ def test_one_seam_through_an_odd_vertex_is_refused_before_optimising():
     assert corner_conflicts(split_regions(mesh, seams)) == [(c, 3, 2)]
     with pytest.raises(SeamError, match=f"at vertex {c} one seam passes with 3 faces on one side and 2"):
         build_regions(mesh, seams, match_seams=True)
+
+
+def test_failed_matching_at_a_cube_corner_says_which_crease_is_needed():
+    from .conftest import saddle_rays
+    mesh, c, rays = saddle_rays()
+    res = build_regions(mesh, [rays[0][::-1] + rays[1][1:], rays[2]], match_seams=True, max_iter=8)
+    assert not res.converged and all(n is None for n in res.nets)
+    assert "did not converge" in res.message
+    assert f"at vertex {c} every region has an odd number of faces" in res.message and "90 degree" in res.message
