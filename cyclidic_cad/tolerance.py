@@ -72,6 +72,19 @@ class Tolerance:
         by its deepest penetration over the rate at which lowering reduces it there; the drops
         rise to what they need without overshooting, usually in two to five rounds); a model
         that does not settle is refused.
+    fit_in_line:
+        Fabrication joints: two members ending at a net vertex run through it (in line,
+        tangent-continuous) when ``1 + cos`` of the angle between their directions away from
+        the vertex is below this (``1e-6``: within about 0.08 degrees of straight).
+    clash_separation:
+        Clash check (:func:`cyclidic_cad.occ.clashes.check_clashes`), relative to the model's
+        size: a face plane with the other solid within this on its far side separates the two
+        (no Boolean is run); :func:`~cyclidic_cad.occ.clashes.contact_area` takes two faces as
+        lying in one plane when their planes are within this of each other (relative to the two
+        solids' size).
+    clash_coplanar:
+        Clash check: two faces touch when ``1 + n_a . n_b`` of their outward normals is below
+        this (opposite normals).
     fair_distinct:
         Radians.  Two minima found by :func:`~cyclidic_cad.fairness.fair` whose seed frames
         differ by less than this rotation angle are the same minimum.
@@ -92,6 +105,9 @@ class Tolerance:
     corner_angle: float = math.radians(30.0)
     fit_gap: float = 1e-12
     fit_iterations: int = 30
+    fit_in_line: float = 1e-6
+    clash_separation: float = 1e-9
+    clash_coplanar: float = 1e-9
 
     def with_(self, **changes) -> "Tolerance":
         """A copy with some fields changed: ``tol.with_(circularity=1e-6)``."""

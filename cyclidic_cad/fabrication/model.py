@@ -556,7 +556,7 @@ class FabricationModel:
             # two members in line (tangent-continuous) run through, in one common meridian plane;
             # else one runs through (a crease member if there is one) and the others stop at it
             through = []
-            best = -1.0 + 1e-6
+            best = -1.0 + self.tol.fit_in_line
             for a in range(len(lst)):
                 for b in range(a + 1, len(lst)):
                     (i, ei), (j, ej) = lst[a], lst[b]

@@ -23,6 +23,7 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS
 
 from ..fabrication.clashes import candidate_pairs, separated, solid_index
+from ..tolerance import DEFAULT_TOLERANCE, Tolerance
 from . import solids as S
 
 __all__ = ["ClashReport", "check_clashes", "common_volume", "contact_area", "model_shapes"]
@@ -82,11 +83,23 @@ def _area(shape) -> float:
     return float(props.Mass())
 
 
-def contact_area(a, b, tol: float = 1e-9) -> float:
+def _diagonal(*shapes) -> float:
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+    b = Bnd_Box()
+    for sh in shapes:
+        BRepBndLib.Add_s(sh, b)
+    x = np.array(b.Get())
+    return float(np.linalg.norm(x[3:] - x[:3]))
+
+
+def contact_area(a, b, tol: Tolerance = DEFAULT_TOLERANCE) -> float:
     """Area where planar solids ``a`` and ``b`` touch: the Boolean common of every pair of
-    their faces lying in one plane with opposite outward normals."""
+    their faces lying in one plane with opposite outward normals (``tol.clash_coplanar`` on
+    the normals, ``tol.clash_separation`` times the two solids' diagonal on the planes)."""
     fa = [(f, _plane_of(f)) for f in _faces(a)]
     fb = [(f, _plane_of(f)) for f in _faces(b)]
+    dist = tol.clash_separation * _diagonal(a, b)
     total = 0.0
     for f, pa in fa:
         if pa is None:
@@ -94,7 +107,7 @@ def contact_area(a, b, tol: float = 1e-9) -> float:
         for g, pb in fb:
             if pb is None:
                 continue
-            if pa[0] @ pb[0] < -1 + 1e-9 and abs(pa[1] + pb[1]) <= tol:
+            if pa[0] @ pb[0] < -1 + tol.clash_coplanar and abs(pa[1] + pb[1]) <= dist:
                 op = BRepAlgoAPI_Common(f, g)
                 if op.IsDone():
                     total += _area(op.Shape())
@@ -111,17 +124,20 @@ def model_shapes(model, index=None) -> list:
     return out
 
 
-def check_clashes(model, min_volume: float = 1e-9, exact: bool = False, eps: float | None = None) -> ClashReport:
+def check_clashes(model, min_volume: float = 1e-9, exact: bool = False, eps: float | None = None,
+                  tol: Tolerance | None = None) -> ClashReport:
     """Overlapping pairs of solids of a :class:`~cyclidic_cad.fabrication.FabricationModel`.
 
-    ``min_volume``: common volumes up to this (model units cubed) count as touching.  ``eps``:
-    distance within which a face plane still separates (default ``1e-9`` of the model's size).
+    ``min_volume``: common volumes up to this (model units cubed; the issue's bar is 1e-9 m^3)
+    count as touching.  ``eps``: distance within which a face plane still separates (default
+    ``tol.clash_separation`` times the model's size; ``tol`` defaults to the model's).
     """
     t = {}
     t0 = time.perf_counter()
+    tol = tol if tol is not None else getattr(model, "tol", DEFAULT_TOLERANCE)
     idx = solid_index(model)
     scale = float(np.ptp(np.r_[idx.lo, idx.hi], axis=0).max()) if len(idx) else 1.0
-    eps = 1e-9 * scale if eps is None else eps
+    eps = tol.clash_separation * scale if eps is None else eps
     pairs = candidate_pairs(idx.lo, idx.hi, pad=eps)
     t["index"] = time.perf_counter() - t0
     t0 = time.perf_counter()

@@ -185,3 +185,28 @@ def test_dimensions_from_panel_size():
     assert 0.05 * L < d["beam_width"] < 0.1 * L and d["beam_height"] > d["beam_width"] > d["panel_thickness"]
     assert m.spec.beam_width == d["beam_width"]
     assert np.all(m.beams.volumes() > 0)
+
+
+def test_tolerance_fields_used():
+    """The fit and the clash check take their tolerances from the one Tolerance object:
+    ``fit_iterations`` (one Newton round cannot also confirm the drops: refused, naming the
+    field), ``fit_in_line`` (below 0 no two members run through a smooth vertex: more member
+    ends are cut back), ``clash_separation`` (a separation distance of the model's whole size clears
+    every pair without a Boolean), ``clash_coplanar`` (no face pair counts as touching at -1)."""
+    from cyclidic_cad import Tolerance, designs
+    from cyclidic_cad.fabrication import FabricationError
+    d = designs.build("sphere_shells", sails=1, faces_around=4)
+    net = CyclidicNet(d.spec.mesh, d.spec.frame, d.spec.creases)
+    spec = FabricationSpec(counts=d.panels, members=True)
+    with pytest.raises(FabricationError, match="fit_iterations"):
+        fabricate(net, spec, tol=net.tol.with_(fit_iterations=1))
+    smooth = NETS["torus_open"]
+    a = fabricate(smooth, FabricationSpec(**SPEC))
+    b = fabricate(smooth, FabricationSpec(**SPEC), tol=smooth.tol.with_(fit_in_line=-1e-3))
+    assert b.report().extra["fit"]["member_ends_trimmed"] > a.report().extra["fit"]["member_ends_trimmed"]
+    assert check_clashes(a, tol=Tolerance(clash_separation=1.0)).boolean_pairs == 0
+    assert check_clashes(a).boolean_pairs > 0
+    beams, panels = S.planar_solids(a.beams), S.planar_solids(a.panels)
+    f = int(a.layout.mesh.edge_faces[a.beam_edges[0], 0])
+    assert contact_area(beams[0], panels[f]) > 0
+    assert contact_area(beams[0], panels[f], tol=Tolerance(clash_coplanar=-1.0)) == 0.0
