@@ -134,5 +134,6 @@ def run_build(args, out, tol):
                   f"shell valid {rep['shell_valid']}\n")
         out.write("  with --seams only the surface is built (panels, beams, members and the formats "
                   f"{','.join(skipped) or '-'} are not made per region)\n")
-        out.write(f"  wrote {step}, {os.path.join(args.out, name + '.report.json')} in {rep['timings_s']['total']:.2f} s\n")
+        rpath = os.path.join(args.out, name + ".report.json")
+        out.write(f"  wrote {step}, {rpath} in {rep['timings_s']['total']:.2f} s\n")
     return 0 if rep["shell_valid"] else 1

@@ -13,5 +13,6 @@ from .matching import CutTransport, RegionTree, SeamMatchingConstraint, region_t
 from .seams import Region, RegionSplit, SeamError, corner_conflicts, parse_seams, split_regions
 
 __all__ = ["build_regions", "RegionsResult", "FRAME_RULES", "split_regions", "RegionSplit", "Region", "SeamError",
-           "parse_seams", "corner_conflicts", "arc_gap", "arc_point", "point_arc_distance", "seam_tangents", "combined_patches",
+           "parse_seams", "corner_conflicts", "arc_gap", "arc_point", "point_arc_distance", "seam_tangents",
+           "combined_patches",
            "SeamMatchingConstraint", "CutTransport", "RegionTree", "region_tree"]

@@ -28,7 +28,6 @@ import numpy as np
 from ..errors import CyclidicInputError
 from ..fairness import fair, natural_frame
 from ..frames import Frame
-from ..mesh import QuadMesh
 from ..net import CyclidicNet
 from ..openings.build import seed_frame
 from ..optimize import circularize
@@ -209,8 +208,8 @@ def _seam_angles(split, seam_angles) -> np.ndarray:
     return a
 
 
-def build_regions(mesh, seams=None, frames="carried", *, match_seams: bool = False,
-                  seam_angles=None, tol: Tolerance = DEFAULT_TOLERANCE, seam_target: float | None = None, max_iter: int = 300,
+def build_regions(mesh, seams=None, frames="carried", *, match_seams: bool = False, seam_angles=None,
+                  tol: Tolerance = DEFAULT_TOLERANCE, seam_target: float | None = None, max_iter: int = 300,
                   **optimize_kwargs) -> RegionsResult:
     """Split ``mesh`` along ``seams`` into regions, give each its frame and net, and measure the
     seams.
@@ -265,10 +264,11 @@ def build_regions(mesh, seams=None, frames="carried", *, match_seams: bool = Fal
         bad = corner_conflicts(split)
         if bad:
             v, k0, k1 = bad[0]
-            raise SeamError(f"at vertex {v} one seam passes with {k0} faces on one side and {k1} on the other: a region's "
-                            "arcs turn by a quarter turn per face, so its two seam arcs leave the vertex at right angles "
-                            "(odd count) or opposite (2 faces), and no frames make both sides meet; run a third seam "
-                            "through it" + (f" ({len(bad)} such vertices)" if len(bad) > 1 else ""), vertex=v)
+            raise SeamError(f"at vertex {v} one seam passes with {k0} faces on one side and {k1} on the other: a "
+                            "region's arcs turn by a quarter turn per face, so its two seam arcs leave the vertex at "
+                            "right angles (odd count) or opposite (2 faces), and no frames make both sides meet; run a "
+                            "third seam through it" + (f" ({len(bad)} such vertices)" if len(bad) > 1 else ""),
+                            vertex=v)
         reg = split.regions[root]
         if root_frame is None:
             root_frame = seed_frame(reg.mesh, 0)
@@ -342,6 +342,7 @@ def _measure(split, nets, rframes, opt, tol) -> RegionsResult:
                                                       for k in w[:8])
                      + (" ..." if len(w) > 8 else ""))
     if len(sh):
-        parts.append(f"crease angles on shared seams {np.degrees(np.nanmin(angle)):.4g}..{np.degrees(np.nanmax(angle)):.4g} deg")
+        lo, hi = np.degrees(np.nanmin(angle)), np.degrees(np.nanmax(angle))
+        parts.append(f"crease angles on shared seams {lo:.4g}..{hi:.4g} deg")
     return RegionsResult(split, nets, rframes, opt, np.stack([T0, T1], axis=1), residual, gap, shared, angle, spread,
                          mism, "regions: " + "; ".join(parts))

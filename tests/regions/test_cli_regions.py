@@ -84,3 +84,18 @@ def test_bad_seams_exit_2(band_obj, seams, text):
 def test_seams_on_a_template_exit_2():
     status, so, se = run("check", "four_patch_crease", "--seams", "0,1")
     assert status == 2 and "applies to quad meshes" in se
+
+
+def test_build_the_dome_from_a_json_seam_file(tmp_path):
+    from cyclidic_cad.openings.testmeshes import cube_sphere_dome
+    from .conftest import dome_seams
+    mesh = cube_sphere_dome(4)
+    write_obj(mesh, str(tmp_path / "dome.obj"))
+    (tmp_path / "seams.json").write_text(json.dumps({"seams": dome_seams(mesh), "angles_deg": [90, 0, 0, 0, 0]}))
+    status, so, se = run("build", tmp_path / "dome.obj", "--seams", tmp_path / "seams.json", "--out", tmp_path / "o")
+    assert status == 0, se
+    rep = _report(tmp_path / "o", "dome")
+    assert rep["regions"]["regions"] == 5 and rep["regions"]["shared_edges"] == 24
+    assert rep["regions"]["max_residual"] <= 1e-10 and rep["shell_valid"]
+    assert np.allclose(np.abs(rep["seam_angles_deg_occ"]), 90, atol=1e-6)
+    assert rep["step_groups"] == [f"region {r}" for r in range(5)] + ["seams"]
