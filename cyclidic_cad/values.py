@@ -76,29 +76,27 @@ def digest(value) -> int:
     return hash(value)
 
 
-class memo:
+class memo(property):
     """A derived value computed on first use and kept in the instance's private ``_memo`` dict
     (created at construction), never as an attribute: ``vars(obj)`` does not change, and the
     value's arrays are made read-only (:func:`freeze`).  Only for values that depend on the
-    object's immutable inputs alone."""
+    object's immutable inputs alone.  A read-only property (its getter is called from C, so a
+    memoised value costs one dict look-up after the first use)."""
 
     def __init__(self, fn):
+        name = fn.__name__
+
+        def get(obj):
+            m = obj._memo
+            try:
+                return m[name]
+            except KeyError:
+                v = m[name] = freeze(fn(obj))
+                return v
+
+        get.__name__ = name
+        super().__init__(get, None, None, fn.__doc__)
         self.fn = fn
-        self.name = fn.__name__
-        self.__doc__ = fn.__doc__
-
-    def __set_name__(self, owner, name):
-        self.name = name
-
-    def __get__(self, obj, owner=None):
-        if obj is None:
-            return self
-        m = obj.__dict__["_memo"]
-        try:
-            return m[self.name]
-        except KeyError:
-            v = m[self.name] = freeze(self.fn(obj))
-            return v
 
 
 def _refreeze(state: dict) -> dict:
