@@ -206,3 +206,34 @@ def test_failed_matching_at_a_cube_corner_says_which_crease_is_needed():
     assert not res.converged and all(n is None for n in res.nets)
     assert "did not converge" in res.message
     assert f"at vertex {c} every region has an odd number of faces" in res.message and "90 degree" in res.message
+
+
+def test_a_rotation_about_the_seam_tangent_keeps_the_arcs():
+    """The second region's frame rotated about the arc's tangent (a crease) keeps the arcs shared
+    and turns the normal by that angle along the whole seam."""
+    res = build_regions(torus_patch(), TORUS_SEAM, seam_angles=np.radians(17.0))
+    assert res.shared.all() and res.residual.max() < 1e-12
+    assert np.allclose(np.degrees(res.angle), 17.0, atol=1e-9)
+    assert np.nanmax(res.angle_spread) < 1e-9                    # constant along each arc
+
+
+def test_matching_is_two_conditions_per_run():
+    """At a matched generic mesh the three rows T_0 - T_1 have rank 2 (both tangents are unit):
+    two conditions per run, the third direction is the crease."""
+    from cyclidic_cad.regions import CutTransport, SeamMatchingConstraint, region_tree
+    from cyclidic_cad.regions.matching import corner0_matrix
+    mesh, seams = band()
+    noisy = mesh.with_vertices(mesh.vertices + 0.01 * np.random.default_rng(3).normal(size=mesh.vertices.shape))
+    res = build_regions(noisy, seams, match_seams=True)
+    sp, fr = res.split, res.frames[0]
+    rf = int(sp.regions[0].faces[fr.face])
+    F0 = corner0_matrix(sp.mesh, rf, fr.corner(sp.regions[0].mesh), fr.matrix(sp.regions[0].mesh))
+    tree = region_tree(sp)
+    (run,) = tree.other_runs
+    c = SeamMatchingConstraint(sp, int(sp.run_first[run]), CutTransport(sp.mesh, sp, tree, rf), F0)
+    val, R, C, V = c.jacobian(sp.mesh.vertices)
+    J = np.zeros((3, 3 * sp.mesh.n_vertices))
+    np.add.at(J, (R, C), V)
+    s = np.linalg.svd(J, compute_uv=False)
+    assert np.abs(val).max() < 1e-10
+    assert s[1] > 1e-2 * s[0] and s[2] < 1e-6 * s[0]
