@@ -542,10 +542,14 @@ def main(argv=None, stdout=None, stderr=None) -> int:
         with handle_signals(), _numpy_quiet():
             try:
                 return COMMANDS[args.command](args, out)
-            except ImportError:
+            except ImportError as exc:
                 if received() is not None:  # a signal during an import comes out as ImportError
                     raise Terminated(received()) from None
-                raise
+                from ..exchange import missing_extra
+                missing = missing_extra(exc)  # an optional library: name its extra, exit 2
+                if missing is None:
+                    raise
+                raise missing from exc
     except CyclidicInputError as exc:
         err.write(_message(exc, source if source and _exists(source) else None) + "\n")
         return 2

@@ -24,7 +24,11 @@ True
 """
 from __future__ import annotations
 
-import build123d as bd
+try:
+    import build123d as bd
+except ImportError as _exc:  # say which extra installs it: pip install 'cyclidic-cad[build123d]'
+    from ..exchange import missing_extra as _missing
+    raise (_missing(_exc) or _exc) from None
 
 from ..errors import CyclidicInputError
 from ..mesh import QuadMesh

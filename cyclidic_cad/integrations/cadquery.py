@@ -25,7 +25,11 @@ honoured as by ``Workplane.box``:
 """
 from __future__ import annotations
 
-import cadquery as cq
+try:
+    import cadquery as cq
+except ImportError as _exc:  # say which extra installs it: pip install 'cyclidic-cad[cadquery]'
+    from ..exchange import missing_extra as _missing
+    raise (_missing(_exc) or _exc) from None
 from OCP.BRep import BRep_Tool
 from OCP.GeomAbs import GeomAbs_C0
 from OCP.gp import gp_TrsfForm

@@ -10,6 +10,12 @@ named groups of shapes written to STEP (XCAF: names, colours, layers, units), BR
 >>> len(res.faces), len(res.edges_by_mesh_edge)
 (48, 96)
 """
+try:
+    import OCP  # noqa: F401 - the library of this subpackage
+except ImportError as _exc:  # say which extra installs it: pip install 'cyclidic-cad[occ]'
+    from ..exchange import missing_extra as _missing
+    raise (_missing(_exc) or _exc) from None
+
 from .export import Group, Model, as_model, export_brep, export_glb, export_stl, make_document
 from .shells import CreaseEdge, NetShape, build_shell, model_tolerance
 from .step import StepContents, export_step, read_step
