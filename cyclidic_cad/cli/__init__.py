@@ -175,6 +175,9 @@ def _openings_args(p):
     p.add_argument("--caps", choices=("sphere", "plane", "none"), default="sphere",
                    help="with --openings: close each opening by an exact spherical (or planar) cap sharing its "
                    "boundary arcs, or leave it open (default: sphere)")
+    p.add_argument("--shrink-openings", type=float, default=None, metavar="L",
+                   help="with --openings and --caps sphere: refine around each opening and fill it with rings of "
+                   "circular quads until it is at most L metres across (docs/openings.md, Shrinking)")
 
 
 def _regions_args(p):
@@ -289,7 +292,7 @@ def cmd_build(args, out):
                         check_clashes=args.check_clashes, preview=args.preview, jobs=args.jobs,
                         full_check=args.full_check)
     src = load(args.source, dict(args.sets), remesh=_remesh_options(args), openings=_openings_option(args),
-               caps=args.caps)
+               caps=args.caps, shrink_openings=_shrink_option(args))
     rep = build(src, opts)
     if not args.quiet and "remeshed" in rep:
         out.write(_remesh_summary(rep["remeshed"]))
@@ -329,6 +332,7 @@ def cmd_check(args, out):
     mesh = spec.mesh
     tol = designs_tol()
     openings = _openings_option(args)
+    _shrink_option(args)
     if openings is not None and src.kind in ("json", "template"):
         raise CyclidicInputError(f"--openings applies to quad meshes (.obj/.off/.ply/.stl), not to {args.source}",
                                  parameter="openings")
@@ -362,7 +366,7 @@ def cmd_check(args, out):
         if len(d.irregular):
             out.write(f"  {_openings_advice(mesh, d.irregular)}\n")
         if openings is not None:  # issue 11: open, close the frame around each opening, cap
-            _check_openings(src, openings, args.caps, out, tol)
+            _check_openings(src, openings, args.caps, out, tol, _shrink_option(args))
         elif not d.ok and bool(np.all(circ <= tol.circularity)) and not (
                 len(d.folded) or len(d.irregular) or (d.singular is not None and len(d.singular))):
             # circular already: the polylines' angle to the principal directions is advice, the net
@@ -406,11 +410,21 @@ def _openings_advice(mesh, irregular) -> str:
     return text + "; on the command line: --openings auto"
 
 
-def _check_openings(src, which, caps, out, tol):
+def _shrink_option(args):
+    """``--shrink-openings L``: None or L (metres); only with ``--openings``."""
+    L = getattr(args, "shrink_openings", None)
+    if L is not None and getattr(args, "openings", None) is None:
+        raise CyclidicInputError("--shrink-openings needs --openings (auto or vertex indices)",
+                                 parameter="shrink-openings")
+    return L
+
+
+def _check_openings(src, which, caps, out, tol, shrink=None):
     """``check --openings``: build the openings (exit 2 naming why when there is no net) and print
-    per opening its sides, closure residual and cap gap."""
+    per opening its sides, closure residual and cap gap (and with ``--shrink-openings`` the sizes
+    before and after)."""
     from .pipeline import _opened_source, openings_report
-    src = _opened_source(src, which, caps, tol)
+    src = _opened_source(src, which, caps, tol, shrink)
     entry, _ = openings_report(src.openings.net, src.openings, caps)
     out.write(f"{entry['message']}\n")
     for i in range(entry["count"]):
@@ -418,6 +432,9 @@ def _check_openings(src, which, caps, out, tol):
                   f"{len(entry['loops'][i])} vertices, closure residual {entry['closure_residuals'][i]:.2e}, "
                   f"{entry['cap_kind']} cap gap {entry['cap_gaps'][i]:.2e} (radius {entry['cap_radii'][i]:.4g})"
                   + (" [--caps none: left open]" if caps == "none" else "") + "\n")
+    for p in entry.get("shrink", {}).get("openings", []):
+        out.write(f"  shrunk opening around vertex {p['centre']}: {p['size_before_input_units']:.4g} -> "
+                  f"{p['size_after']:.4g} across, {p['rings']} rings, closure residual {p['closure_residual']:.2e}\n")
 
 
 def designs_tol():

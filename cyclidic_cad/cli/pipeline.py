@@ -107,7 +107,7 @@ def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", t
 
 def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TOLERANCE,
          circularize: bool = True, remesh: RemeshOptions | None = None, openings=None,
-         caps: str = "sphere") -> Source:
+         caps: str = "sphere", shrink_openings: float | None = None) -> Source:
     """Load ``source``: a template name (``overrides`` set its parameters), a ``*.json`` net, a
     mesh (``.obj``, ``.off``, ``.ply``, ``.stl``) or a CAD face (``.step``, ``.iges``,
     ``.brep``).  A CAD face, a triangle or polygon mesh, and a quad mesh whose polylines run off
@@ -117,7 +117,9 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
     With ``circularize=False`` a quad mesh is returned as it is.  ``openings`` (``"auto"`` or
     vertex indices) opens a quad mesh around those (or its irregular) vertices and circularizes it
     with frame closure and ``caps`` (``"sphere"``, ``"plane"`` or ``"none"``) instead:
-    :func:`cyclidic_cad.openings.build_openings`, kept as ``Source.openings``."""
+    :func:`cyclidic_cad.openings.build_openings`, kept as ``Source.openings``; with
+    ``shrink_openings`` (metres) the openings are then shrunk to that size
+    (:func:`cyclidic_cad.openings.shrink_openings`)."""
     overrides = dict(overrides or {})
     ropt = remesh or RemeshOptions()
     if ropt.mode not in ("auto", "always", "never"):
@@ -166,7 +168,7 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
         src = Source(spec, kind, source)
         src.timings["load"] = time.perf_counter() - t0
         if openings is not None:
-            return _opened_source(src, openings, caps, tol)
+            return _opened_source(src, openings, caps, tol, shrink_openings)
         if kind != "json" and circularize:
             res = spec.mesh.circularity_residuals()
             if ropt.mode == "always" or not np.all(res <= tol.circularity):
@@ -215,17 +217,25 @@ class OpeningsBuildError(CyclidicInputError):
     """``--openings``: the circular optimisation with frame closure (and caps) found no net."""
 
 
-def _opened_source(src: Source, which, caps: str, tol) -> Source:
+def _opened_source(src: Source, which, caps: str, tol, shrink: float | None = None) -> Source:
     """Issue 11: open ``src``'s quad mesh around ``which`` (``"auto"``: its irregular vertices, or
-    vertex indices) and circularize it with frame closure (and ``caps``) into ``src.openings``."""
+    vertex indices) and circularize it with frame closure (and ``caps``) into ``src.openings``;
+    ``shrink`` (metres): then shrink the openings to that diameter."""
     from ..openings import build_openings
+    if shrink is not None and not (np.isfinite(shrink) and shrink > 0):
+        raise CyclidicInputError(f"--shrink-openings must be a positive length in metres, got {shrink!r}",
+                                 parameter="shrink-openings")
+    if shrink is not None and caps != "sphere":
+        raise CyclidicInputError("--shrink-openings lays rings of quads on the openings' cap spheres: it needs "
+                                 f"--caps sphere, got --caps {caps}", parameter="shrink-openings")
     if src.kind == "json":
         raise CyclidicInputError(f"--openings applies to quad meshes, not to the net file {src.path}",
                                  parameter="openings")
     verts = None if isinstance(which, str) and which == "auto" else which
     t1 = time.perf_counter()
     with status("circularizing with openings and frame closure"):
-        res = build_openings(src.spec.mesh, verts, caps=None if caps == "none" else caps, tol=tol)
+        res = build_openings(src.spec.mesh, verts, caps=None if caps == "none" else caps, tol=tol,
+                             max_opening=None if shrink is None else shrink / UNIT_METRES[src.spec.unit or "m"])
     src.timings["openings"] = time.perf_counter() - t1
     if not res.converged:
         raise OpeningsBuildError(f"{src.path}: {res.message}", parameter="openings")
@@ -234,6 +244,8 @@ def _opened_source(src: Source, which, caps: str, tol) -> Source:
     src.spec.creases = []
     src.openings = res
     src.notes["openings"] = {"caps": caps, "message": res.message}
+    if res.shrink is not None:
+        src.notes["openings"]["shrink"] = {"max_opening_m": float(shrink), **res.shrink.report()}
     return src
 
 
@@ -255,7 +267,26 @@ def openings_report(net, res, caps: str):
             "cap_kind": kind, "cap_gaps": [c.gap for c in fitted],
             "cap_radii": [c.radius for c in fitted], "cap_centres": [c.centre.tolist() for c in fitted],
             "max_circularity_error": float(opt.max_residual),
-            "max_displacement_input_units": float(opt.max_displacement)}, fitted
+            "max_displacement_input_units": float(opt.max_displacement),
+            **_shrink_entry(net, res)}, fitted
+
+
+def _shrink_entry(net, res) -> dict:
+    """``{"shrink": ...}`` with ``--shrink-openings``: per opening its diameter before (input units)
+    and after (measured on ``net``, as built), rings, refinement and closure; else ``{}``."""
+    sh = getattr(res, "shrink", None)
+    if sh is None:
+        return {}
+    from ..openings import closure_residuals, opening_size
+    ops = res.openings.openings
+    clos = closure_residuals(net, ops)
+    rep = sh.report()
+    return {"shrink": {"refinement": rep["refinement"], "ring_faces": rep["ring_faces"],
+                       "closed_strips": rep["closed_strips"], "max_strip_closure": rep["max_strip_closure"],
+                       "openings": [{"centre": p.centre, "size_before_input_units": p.size_before,
+                                     "size_after": opening_size(net.mesh, o)[0], "rings": p.rings,
+                                     "sides_after": list(p.sides_after), "closure_residual": float(c)}
+                                    for p, o, c in zip(sh.per_opening, ops, clos)]}}
 
 
 def _all_quads_obj(path) -> bool:
