@@ -237,3 +237,14 @@ def test_matching_is_two_conditions_per_run():
     s = np.linalg.svd(J, compute_uv=False)
     assert np.abs(val).max() < 1e-10
     assert s[1] > 1e-2 * s[0] and s[2] < 1e-6 * s[0]
+
+
+@pytest.mark.parametrize("rule", ["natural", "seed", "fair"])
+def test_each_region_its_own_frame_rule(rule):
+    res = build_regions(torus_patch(), TORUS_SEAM, frames=rule)
+    assert len(res.nets) == 2 and all(n.frame.face == 0 for n in res.nets)
+    if rule == "natural":                 # both the torus' own frame: the arcs are the torus'
+        assert res.shared.all()
+    else:                                 # two independent choices do not meet, and it is said
+        assert not res.shared.all() and "NOT shared" in res.message
+        assert res.report()["gap_edges"] == int((~res.shared).sum()) > 0
