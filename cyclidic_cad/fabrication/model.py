@@ -335,6 +335,26 @@ class FabricationModel:
         fin = np.isfinite(req)
         stops[fin, :3] = -Dp[fin]
         stops[fin, 3] = -req[fin]
+        if self.members is not None:
+            # an end on one straight member (no node there) bears on it: its end plane is the
+            # member's side face towards the beam (a plane, the prism lying beyond it), so they
+            # touch in a face.  A curved member's sides are cones: a plane end touches them
+            # along a line at best, and keeps the stop square to the beam about the node axis.
+            nodes_at = (self._node_index()[vid] >= 0) if self.nodes is not None else np.zeros(2 * k, bool)
+            for j in np.nonzero(fin & ~nodes_at)[0].tolist():
+                mem = inc.get(int(vid[j]), ())
+                if len(mem) != 1:
+                    continue
+                me = next(iter(mem))
+                if ms.angle[me] != 0.0:
+                    continue
+                side = ms.surfaces[me][2:]
+                N = np.array([f["normal"] for f in side])
+                f = int(np.argmax(N @ Dp[j]))
+                if not N[f] @ Dp[j] > 0.5:
+                    continue
+                stops[j, :3] = -N[f]
+                stops[j, 3] = -float(N[f] @ side[f]["point"])
         bs = build(stops)
         # crease vertices without members: beams across the crease end against the crease beams
         cr = lay.edge_on_crease[e]
@@ -764,8 +784,9 @@ class FabricationModel:
         Beam ends: ``end0`` / ``end1`` is ``mitre`` (two planes through the node axis, each
         ``mitre*_plus`` / ``mitre*_minus`` degrees from square about it), ``square`` (one plane
         through the node axis) or ``stop`` (one plane against the member, beam or node there,
-        square about the node axis: mitre angles 0); ``end*_axis_deg`` is the angle of a
-        one-plane end to the beam's axis (90 = a cross-cut), blank for mitres."""
+        holding the node axis direction: both mitre angles are its angle from square about the
+        axis, 0 unless it bears on a straight member's side); ``end*_axis_deg`` is the angle of
+        a one-plane end to the beam's axis (90 = a cross-cut), blank for mitres."""
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(["id", "kind", "length", "overall_length", "width", "height_or_thickness", "area", "volume",
@@ -781,8 +802,7 @@ class FabricationModel:
             d = self.beams.data
             ang = lambda x: "" if np.isnan(x) else f"{x:.3f}"  # noqa: E731
             for i, name in enumerate(self.beams.names):
-                mitres = [0.0 if d[f"end{e}_cut"][i] == "stop" else d[f"mitre{e}_{s}"][i]
-                          for e in (0, 1) for s in ("plus", "minus")]
+                mitres = [d[f"mitre{e}_{s}"][i] for e in (0, 1) for s in ("plus", "minus")]
                 w.writerow([name, "beam", g(d["length"][i]), g(d["overall_length"][i]), g(d["width"][i]),
                             g(d["height"][i]), "", g(d["volume"][i]), "", "", "", "", "", "",
                             *(f"{x:.3f}" for x in mitres),

@@ -277,8 +277,10 @@ def beam_solids(p0, p1, a0, a1, key0, key1, lower: float, upper: float, width: f
             stp = _stop_planes(stops, use, inm, planes, central, end_planes, k)
             for pl in end_planes:
                 pl[use] = stp[use]
+            # a stop plane holds the node axis direction: its cut from square about the axis
+            sq = np.arccos(np.clip(-np.einsum("ij,ij->i", stp[use, :3], Dp[use]), -1.0, 1.0))
             for h in half:
-                h[use] = np.nan
+                h[use] = np.pi / 2 - sq
     planes[:, 4], planes[:, 5] = end_planes[0][:k], end_planes[1][:k]
     planes[:, 6], planes[:, 7] = end_planes[0][k:], end_planes[1][k:]
     V = np.empty((k, 12, 3))
@@ -301,7 +303,7 @@ def beam_solids(p0, p1, a0, a1, key0, key1, lower: float, upper: float, width: f
     bad = np.nonzero(~(vol > 0))[0]
     if bad.size:
         raise FabricationError(f"beam {bs.names[bad[0]]} has no positive volume", parameter="beam_width")
-    # cut angle from square, per end and side (NaN where the end is a stop plane)
+    # cut angle from square about the node axis, per end and side (a stop: its one plane's)
     mitre = np.degrees(np.pi / 2 - np.stack(half, axis=1))
     # every end: "stop" (one plane against a member, beam or node), "square" (one plane through
     # the node axis, both halves square), "mitre"; a one-plane end's angle to the beam's axis

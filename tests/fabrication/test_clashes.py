@@ -94,6 +94,30 @@ def test_sphere_shells_no_overlaps():
         assert gap < 1e-6 * lay.net.mesh.scale, (m.members.names[i], gap)
 
 
+def test_beams_bear_on_straight_members():
+    """A beam stopping at a straight member (a prism: the cylinder's rulings) ends in the
+    member's side plane: they touch in a face, the whole beam end (width x height, the beam
+    lying within the member's height there), with no common volume."""
+    m = fabricate(NETS["cylinder"], FabricationSpec(**SPEC))
+    lay, B, M = m.layout, m.beams, m.members
+    E = lay.mesh.edges[m.beam_edges]
+    inc = m._vertex_net_edges()
+    beams = S.planar_solids(B)
+    full = SPEC["beam_width"] * SPEC["beam_height"]
+    n = 0
+    for b in range(len(B)):
+        for e in (0, 1):
+            for me in inc.get(int(E[b, e]), ()):
+                if M.angle[me] != 0.0:
+                    continue
+                assert B.data[f"end{e}_cut"][b] == "stop"
+                mem = S.member_solid(M, me)
+                assert common_volume(beams[b], mem) <= MAX_OVERLAP
+                assert contact_area(beams[b], mem) > 0.99 * full
+                n += 1
+    assert n >= 12
+
+
 def test_crease_beams_without_members():
     """Straight beams everywhere (members off): at crease vertices the beams across the crease
     end against the crease beams; elsewhere mitres; no overlap."""

@@ -105,10 +105,10 @@ def test_beams(model):
         assert np.abs(cos - 1).max() < 1e-12
     # every mitred end plane contains its node axis (the whole line); stopped ends (against a
     # member) lie beyond it, on the beam's side
-    for fi, p, ax, key in ((4, p0, a[:, 0], "mitre0_plus"), (5, p0, a[:, 0], "mitre0_minus"),
-                           (6, p1, a[:, 1], "mitre1_plus"), (7, p1, a[:, 1], "mitre1_minus")):
+    for fi, p, ax, key in ((4, p0, a[:, 0], "end0_cut"), (5, p0, a[:, 0], "end0_cut"),
+                           (6, p1, a[:, 1], "end1_cut"), (7, p1, a[:, 1], "end1_cut")):
         pl = B.planes[:, fi]
-        mit = np.isfinite(B.data[key])
+        mit = B.data[key] != "stop"
         for s in (-1.0, 2.0):
             x = p + s * ax
             d = np.einsum("ki,ki->k", x, pl[:, :3]) - pl[:, 3]
@@ -310,7 +310,8 @@ def _fit_plane(x):
 @pytest.mark.parametrize("name,members,nodes,joint", [("closed", True, "all", "mitre"), ("open", True, "none", "mitre"),
                                                       ("crease", False, "none", "mitre"),
                                                       ("inverted_crease", True, "net", "mitre"),
-                                                      ("open", False, "none", "square")])
+                                                      ("open", False, "none", "square"),
+                                                      ("cylinder", True, "none", "mitre")])
 def test_cutting_list_end_cuts(name, members, nodes, joint):
     """Every beam end in the cutting list says what cut it is, and the numbers are the solid's:
     the end planes are fitted to the solid's end vertices (not taken from its planes) and
@@ -346,7 +347,10 @@ def test_cutting_list_end_cuts(name, members, nodes, joint):
                 n, flat = _fit_plane(B.vertices[i, list(verts)])
                 assert flat < 1e-12 * scale, (name, nm, end, cut)       # one plane
                 assert abs(n @ a) < 1e-9                                 # it holds the node axis direction
-                assert float(r[f"mitre{end}_plus"]) == 0.0 and float(r[f"mitre{end}_minus"]) == 0.0
+                ang = np.degrees(np.arccos(min(1.0, abs(n @ dp))))       # from square about the axis
+                assert abs(ang - float(r[f"mitre{end}_plus"])) <= 6e-4 and r[f"mitre{end}_minus"] == r[f"mitre{end}_plus"]
+                if cut == "square":
+                    assert float(r[f"mitre{end}_plus"]) == 0.0
                 to_axis = np.degrees(np.arcsin(min(1.0, abs(n @ eh))))
                 assert abs(to_axis - float(r[f"end{end}_axis_deg"])) <= 6e-4, (name, nm, end)
                 if cut == "square":                                      # through the node axis line
