@@ -73,7 +73,8 @@ class CyclidicNet(Immutable):
     crease_of_edge: (e,) int
         Index of the crease polyline an edge belongs to, -1 where none.
     edge_point_mismatch: float
-        Largest distance between the two patches' points of a shared arc (9 samples per edge).
+        Largest coordinate difference between the two patches' points of a shared arc (9
+        samples per edge).
 
     A net is an immutable value (:mod:`cyclidic_cad.values`): it is defined by ``mesh``,
     ``frame``, ``creases`` and ``tol``, none of which can be set; :meth:`with_frame`,
