@@ -300,10 +300,7 @@ class QuadMesh(Immutable):
         lengths = self.edge_lengths()
         short = np.nonzero(lengths <= tol.degenerate * max(self.scale, 1e-300))[0]
         if short.size:
-            e = self.edges[short[0]]
-            raise DegenerateEdgeError(
-                f"edge {e[0]}-{e[1]} is degenerate: its vertices coincide (length {lengths[short[0]]:.3g})",
-                edge=tuple(e))
+            raise self._degenerate_edge_error(short, lengths, tol)
         if circular:
             res = self.circularity_residuals()
             bad = np.nonzero(~(res <= tol.circularity))[0]
@@ -315,6 +312,38 @@ class QuadMesh(Immutable):
                     f"face {worst} {self._faces[worst].tolist()} is not circular: {what}"
                     + (f" ({bad.size} faces fail)" if bad.size > 1 else ""), face=worst)
         return self
+
+    def _degenerate_edge_error(self, short, lengths, tol: Tolerance) -> DegenerateEdgeError:
+        """The error for the edges ``short: (k,) int`` below ``tol.degenerate`` of the mesh size.
+
+        The size is the bounding-box diagonal, so one vertex placed absurdly far away (a typo in
+        an exponent) makes ordinary edges "degenerate".  When the size is set by such a vertex
+        (farther from the vertices' median than ``sqrt(1 / tol.degenerate)`` median edge lengths,
+        a million with the default tolerance), that vertex is named instead of an unrelated edge;
+        an edge whose vertices do coincide is always named itself.
+        """
+        lengths_short = lengths[short]
+        if np.any(lengths_short == 0.0):
+            k = int(short[np.argmax(lengths_short == 0.0)])
+            e = self.edges[k]
+            return DegenerateEdgeError(f"edge {e[0]}-{e[1]} is degenerate: its vertices coincide", edge=tuple(e))
+        used = np.unique(self._faces)
+        v = self._vertices[used]
+        dist = np.linalg.norm(v - np.median(v, axis=0), axis=1)
+        far = int(np.argmax(dist))
+        median_edge = float(np.median(lengths))
+        if median_edge > 0 and dist[far] > np.sqrt(1.0 / tol.degenerate) * median_edge:
+            vertex = int(used[far])
+            return DegenerateEdgeError(
+                f"vertex {vertex} at {self._vertices[vertex].tolist()} is {dist[far]:.3g} from the other vertices' "
+                f"median, {dist[far] / median_edge:.3g} times the median edge length {median_edge:.3g}: a misplaced "
+                f"vertex? ({short.size} edges are shorter than {tol.degenerate:.0e} of the size it gives the mesh)",
+                vertex=vertex)
+        k = int(short[0])
+        e = self.edges[k]
+        return DegenerateEdgeError(
+            f"edge {e[0]}-{e[1]} is degenerate: length {lengths[k]:.3g}, below {tol.degenerate:.0e} of the mesh "
+            f"size {self.scale:.3g}", edge=tuple(e))
 
     # ------------------------------------------------------------------ constructors
     @classmethod

@@ -88,3 +88,26 @@ def test_tolerance_is_used_not_a_literal():
     with pytest.raises(NonCircularFaceError):
         m.validate(Tolerance(), circular=True)
     m.validate(Tolerance(circularity=1e-6), circular=True)
+
+
+def test_a_misplaced_vertex_is_named_not_an_unrelated_edge():
+    """One vertex at 1e14 (an exponent typo) makes the mesh size 1e14, so every unit edge falls below
+    1e-12 of it; the error names that vertex, not the first unit edge it happens to find."""
+    m = square_grid(4)
+    v = m.vertices.copy()
+    v[17] = [3.0, 1.0, 1e14]
+    with pytest.raises(DegenerateEdgeError) as ei:
+        QuadMesh(v, m.faces).validate()
+    assert ei.value.vertex == 17 and ei.value.edge is None
+    assert "vertex 17" in str(ei.value) and "misplaced" in str(ei.value)
+    # an edge whose vertices really coincide is named itself, even with a far vertex elsewhere
+    v[6] = v[5]
+    with pytest.raises(DegenerateEdgeError) as ei:
+        QuadMesh(v, m.faces).validate()
+    assert ei.value.edge == (5, 6) and "coincide" in str(ei.value)
+    # a short edge in an ordinary mesh is named with its length and the size it is measured against
+    v = m.vertices.copy()
+    v[6] = v[5] + [1e-13, 0.0, 0.0]
+    with pytest.raises(DegenerateEdgeError) as ei:
+        QuadMesh(v, m.faces).validate()
+    assert ei.value.edge == (5, 6) and "below 1e-12" in str(ei.value)
