@@ -416,6 +416,64 @@ def _sphere_inversion(C, rho, u):
     return inv
 
 
+def _side_shape(W, pos):
+    """``(n,) turning, (n,) length`` of each side of the planar loop ``W: (L, 2)`` (corners at
+    ``pos``): the sum of the turning angles at the side's inner vertices, and its length."""
+    L = len(W)
+    d = np.roll(W, -1, axis=0) - W
+    ang = np.arctan2(np.roll(d, 1, axis=0)[:, 0] * d[:, 1] - np.roll(d, 1, axis=0)[:, 1] * d[:, 0],
+                     (np.roll(d, 1, axis=0) * d).sum(axis=1))          # turning at each vertex
+    ln = np.linalg.norm(d, axis=1)
+    n = len(pos)
+    turn, length = np.empty(n), np.empty(n)
+    for j in range(n):
+        idx = [(pos[j] + i) % L for i in range(int((pos[(j + 1) % n] - pos[j]) % L) + 1)]
+        turn[j] = ang[idx[1:-1]].sum()
+        length[j] = ln[idx[:-1]].sum()
+    return turn, length
+
+
+def _projection(P, pos, C, rho):
+    """Maps between the cap sphere ``(C, rho)`` and a plane in which the loop ``P: (L, 3)`` (on
+    the sphere, corners at ``pos``) is as regular as the sphere allows: a stereographic
+    projection (an inversion, circles to circles) whose pole is chosen by a small search so that
+    the ``n`` sides turn by equal angles and have equal lengths (a Möbius normalisation: the
+    corner angles do not change).  Returns ``(to_plane(X (k, 3)) -> (k, 2), to_sphere(Y (k, 2))
+    -> (k, 3))``, the plane scaled so that the loop spans about 1."""
+    from scipy.optimize import minimize
+    u0 = P.mean(axis=0) - C
+    u0 /= np.linalg.norm(u0)
+    a1 = np.cross(u0, [1.0, 0, 0] if abs(u0[0]) < 0.9 else [0, 1.0, 0])
+    a1 /= np.linalg.norm(a1)
+    a2 = np.cross(u0, a1)
+
+    def maps(ab):
+        u = u0 + ab[0] * a1 + ab[1] * a2
+        u /= np.linalg.norm(u)
+        e1 = np.cross(u, a2)
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(u, e1)
+        inv = _sphere_inversion(C, rho, u)
+        pole = C + rho * u
+
+        def plane(X):
+            Y = inv(X) - pole
+            return np.stack([Y @ e1, Y @ e2], axis=-1)
+        W = plane(P)
+        s = float(np.abs(W - W.mean(axis=0)).max())
+        g = W.mean(axis=0)
+        return (lambda X: (plane(X) - g) / s,
+                lambda Y: inv(pole + ((s * Y[:, 0] + g[0])[:, None] * e1 + (s * Y[:, 1] + g[1])[:, None] * e2)))
+
+    def unevenness(ab):
+        turn, length = _side_shape(maps(ab)[0](P), pos)
+        return float(np.var(turn) + np.var(length / length.mean()))
+
+    best = minimize(unevenness, np.zeros(2), method="Nelder-Mead",
+                    options={"xatol": 1e-4, "fatol": 1e-10, "maxiter": 400})
+    return maps(best.x if best.fun < unevenness(np.zeros(2)) else np.zeros(2))
+
+
 # ---------------------------------------------------------------------- the whole step
 def shrink_openings(result, openings=None, *, max_opening: float, tol: Tolerance = DEFAULT_TOLERANCE,
                     max_refinement: int = 16) -> ShrinkResult:
@@ -492,22 +550,13 @@ def _shrink_once(net, ops, input_mesh, sizes, caps0, r, tol):
             raise ShrinkError(f"the corners of the opening at vertex {centre} are not in loop order after refinement",
                               vertex=centre)
         C, rho = np.asarray(cap.centre, dtype=float), float(cap.radius)
-        P3 = loop_pts = fine.vertices[loop]
-        u = P3.mean(axis=0) - C
-        u /= np.linalg.norm(u)
-        inv = _sphere_inversion(C, rho, u)
-        e1 = np.cross(u, [1.0, 0, 0] if abs(u[0]) < 0.9 else [0, 1.0, 0])
-        e1 /= np.linalg.norm(e1)
-        e2 = np.cross(u, e1)
-        pole = C + rho * u
-        I = inv(loop_pts) - pole
-        W = np.stack([I @ e1, I @ e2], axis=1)
-        s = float(np.abs(W).max())
+        to_plane, to_sphere = _projection(fine.vertices[loop], pos, C, rho)
+        W = to_plane(fine.vertices[loop])
         try:
-            pts, Q, inner, ic = ring_rings(W / s, pos, r - 1)
+            pts, Q, inner, ic = ring_rings(W, pos, r - 1)
         except ValueError as err:
             raise ShrinkError(f"the opening at vertex {centre}: {err}", vertex=centre) from None
-        X3 = inv(pole + (s * pts[:, 0])[:, None] * e1 + (s * pts[:, 1])[:, None] * e2)
+        X3 = to_sphere(pts)
         drift.append(float(np.abs(np.linalg.norm(X3 - C, axis=1) - rho).max()) if len(X3) else 0.0)
         L = len(loop)
         gid = np.concatenate([loop, nV + np.arange(len(X3))])

@@ -194,3 +194,28 @@ def test_rings_in_a_square_are_concyclic():
     # the last loop is a square of side 1/3 (2 edges per side) inside the first
     P = X[inner]
     assert np.ptp(P[:, 0]) == pytest.approx(1 / 3, abs=1e-12) and np.ptp(P[:, 1]) == pytest.approx(1 / 3, abs=1e-12)
+
+
+def test_torus_corner_one_ring():
+    """The valence-3 corner on a torus: the opening halves with one ring (r = 2); closure, circularity
+    and the cap sphere as on the dome."""
+    from cyclidic_cad.openings import build_openings
+    from cyclidic_cad.openings.testmeshes import torus_corner3
+    r = build_openings(torus_corner3(3), caps="sphere")
+    assert r.converged, r.message
+    (o0,) = r.openings.openings
+    before = _size(r.net.mesh, o0.loop)
+    s = shrink_openings(r, max_opening=0.6 * before)
+    (o,) = s.openings.openings
+    assert s.refinement == 2 and len(s.ring_faces) == 3 * 3
+    assert _size(s.net.mesh, o.loop) <= 0.6 * before
+    assert s.closure[0] <= 1e-10 and s.net.closure_error <= 1e-10
+    assert _circle_fit_residual(s.net.mesh.quads).max() <= 1e-10
+    c0 = r.caps[0]
+    P = s.net.patches.evaluate(np.linspace(0, 1, 5), np.linspace(0, 1, 5), faces=s.ring_faces)
+    assert np.abs(np.linalg.norm(P - c0.centre, axis=-1) - c0.radius).max() <= 1e-9
+    assert s.caps[0].gap <= 1e-10
+    # through build_openings(max_opening=): the same result, reported
+    b = build_openings(torus_corner3(3), caps="sphere", max_opening=0.6 * before)
+    assert b.converged and b.shrink is not None and b.net.mesh.n_faces == s.net.mesh.n_faces
+    assert "shrink: refinement 2 (1 rings)" in b.message
