@@ -3,6 +3,11 @@
 Every error raised for bad input is a :class:`CyclidicInputError` (a ``ValueError``) that carries
 the location it is about: ``face``, ``edge`` (a pair of vertex indices), ``vertex`` or
 ``parameter``.  The command line turns these into exit status 2.
+
+>>> from cyclidic_cad.errors import CreaseError, CyclidicInputError
+>>> err = CreaseError("crease 0: edge 3-4 is on the boundary", edge=(3, 4))
+>>> isinstance(err, CyclidicInputError) and isinstance(err, ValueError), err.where, err.edge
+(True, 'edge 3-4', (3, 4))
 """
 from __future__ import annotations
 

@@ -38,6 +38,18 @@ two normal angles as an option):
 The energy's trap: ``alpha sin(alpha) -> 0`` as ``alpha -> 180 deg`` (arcs through infinity cost
 nothing).  Arcs are kept below ``max_arc_angle`` (180 degrees by default, the limit for positive
 weights) as a hard constraint of the search, never as a penalty.
+
+A quarter circle of radius 1 (chord ``sqrt 2``, tangent–chord angle 45 degrees) bends by
+``integral kappa^2 ds = pi / 2``; fairing a torus patch's frame lowers its energy:
+
+>>> import numpy as np
+>>> from cyclidic_cad import CyclidicNet, fair, primitives
+>>> bool(np.isclose(arc_energy(np.pi / 4, np.sqrt(2.0)), np.pi / 2))
+True
+>>> net = CyclidicNet.natural(primitives.torus(R=3, r=1, nu=3, nv=3, u_range=(0, 1.2), v_range=(0, 1.2)))
+>>> res = fair(net)
+>>> bool(res.energy_after < res.energy_before == fairness_energy(net))
+True
 """
 from __future__ import annotations
 

@@ -1,6 +1,13 @@
 """Small vectorised helpers: dot products, unit vectors, reflections, rotations.
 
 All functions broadcast over leading axes: ``x: (..., 3)``.
+
+>>> import numpy as np
+>>> from cyclidic_cad.vectors import reflect, rotate, unit
+>>> np.round(rotate(np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.pi / 2), 12) + 0.0
+array([0., 1., 0.])
+>>> reflect(np.array([[1.0, 2.0, 3.0]]), unit(np.array([[0.0, 0.0, 2.0]])))      # in the plane z = 0
+array([[ 1.,  2., -3.]])
 """
 from __future__ import annotations
 

@@ -8,6 +8,11 @@ irregular vertices, and what a cyclidic net on the mesh will run into.
   principal directions, whether the net will have singular patches, and what to do about it.
 
 Pure numpy/scipy (runs in FreeCAD's Python).
+
+>>> from cyclidic_cad import primitives
+>>> d = diagnose(primitives.torus(R=3, r=1, nu=4, nv=3, u_range=(0, 1.2), v_range=(0.2, 1.4)))
+>>> d.ok, d.n_faces, len(d.folded), len(d.irregular)
+(True, 12, 0, 0)
 """
 from .curvature import Curvature, edge_deviation, principal_curvatures
 from .quads import MeshDiagnosis, corner_angles, corner_turns, diagnose, folded_quads

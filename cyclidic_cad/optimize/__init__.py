@@ -7,6 +7,18 @@
   mesh, then optimise it again (seed ``001_*`` §3.4).
 
 Pure numpy/scipy (runs in FreeCAD's Python).
+
+A torus mesh shaken by 1 cm is circular again after :func:`circularize`:
+
+>>> import numpy as np
+>>> from cyclidic_cad import QuadMesh, primitives
+>>> m = primitives.torus(R=3, r=1, nu=4, nv=3, u_range=(0, 1.2), v_range=(0.2, 1.4))
+>>> noisy = QuadMesh(m.vertices + 0.01 * np.random.default_rng(0).standard_normal(m.vertices.shape), m.faces)
+>>> bool(noisy.circularity_residuals().max() > 1e-2)
+True
+>>> res = circularize(noisy)
+>>> res.converged, bool(res.mesh.circularity_residuals().max() < 1e-9)
+(True, True)
 """
 from .api import (MODES, ConvergenceError, OptimizeResult, circularize, conical_residuals, conicalize, optimize,
                   planarize)

@@ -15,6 +15,18 @@ edge) or an angle, so that all rows have comparable size.
   Prop. 3) at every interior vertex with four faces, in radians.
 
 Triplets ``(rows, cols, vals)`` index the variable vector ``[X.ravel(), A.ravel()]``.
+
+The unit square's circle (centre, axis, radius), and the conical angle condition at the centre
+of a flat cross (four right angles):
+
+>>> import numpy as np
+>>> from cyclidic_cad.optimize.constraints import angle_defects, fit_circles
+>>> square = np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]], dtype=float)
+>>> (np.round(fit_circles(square), 6) + 0.0).tolist()
+[[0.5, 0.5, 0.0, 0.0, 0.0, 1.0, 0.707107]]
+>>> X = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0]], dtype=float)
+>>> angle_defects(X, np.array([0]), np.array([[1, 2, 3, 4]]))
+array([0.])
 """
 from __future__ import annotations
 

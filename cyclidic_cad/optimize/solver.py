@@ -4,6 +4,16 @@ The normal matrix of the problem ``[[Hxx, Hxa], [Hax, Haa]]`` has a block-diagon
 (each face's auxiliaries appear only in that face's rows), so they are eliminated exactly:
 ``S = Hxx - Hxa Haa^-1 Hax`` is a sparse matrix over the vertex unknowns only, with the pattern
 of the vertex–face incidence, factorised by SuperLU.  Nothing of size vertices² is ever formed.
+
+One vertex unknown ``x``, one face auxiliary ``y`` and the residuals ``x - 1, y - 2, x - y``:
+the Gauss–Newton step from 0 is the least-squares solution ``x = 4/3, y = 5/3``:
+
+>>> import numpy as np, scipy.sparse as sp
+>>> solver = SchurSolver(m=1, s=1)
+>>> Jx, Ja = sp.csr_matrix([[1.0], [0.0], [1.0]]), sp.csr_matrix([[0.0], [1.0], [-1.0]])
+>>> dx, da = solver.step(Jx, Ja, np.array([-1.0, -2.0, 0.0]), None, None, lam=1e-12)
+>>> np.round(3 * dx, 9), np.round(3 * da, 9), solver.factorizations
+(array([4.]), array([5.]), 1)
 """
 from __future__ import annotations
 

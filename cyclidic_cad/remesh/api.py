@@ -11,6 +11,16 @@
 4. *frame*: the seed frame whose transported frames best match the surface's normals and
    principal directions (:func:`cyclidic_cad.remesh.frame.fit_frame`, exact);
 5. *net* and *deviation*: the cyclidic net and its distance from the input, both ways.
+
+A cylinder's curvature lines are its rulings and circles, and its cyclidic net is the cylinder
+itself (deviation at rounding level):
+
+>>> import numpy as np
+>>> from cyclidic_cad.remesh import FunctionSurface, remesh
+>>> cyl = FunctionSurface(lambda u, v: np.stack([np.cos(u), np.sin(u), v], -1), ((0, 1.5), (0, 1)))
+>>> r = remesh(cyl, target=0.4)
+>>> r.report()["faces"], bool(r.deviation.max_relative < 1e-9)
+(4, True)
 """
 from __future__ import annotations
 

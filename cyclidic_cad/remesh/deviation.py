@@ -9,6 +9,15 @@
   that patch's exact rational parametrisation, clamped to ``[0, 1]^2``).
 
 Distances are reported absolute (input units) and relative to the input's bounding-box diagonal.
+
+The foot point of a point above the plane ``z = 0``:
+
+>>> import numpy as np
+>>> from cyclidic_cad.remesh import FunctionSurface
+>>> plane = FunctionSurface(lambda u, v: np.stack([u, v, 0 * u], -1), ((-1, 1), (-1, 1)))
+>>> uv, dist = project_to_surface(plane, np.array([[0.3, 0.2, 0.5]]), np.array([[0.0, 0.0]]))
+>>> uv.round(12).tolist(), dist.round(12).tolist()
+([[0.3, 0.2]], [0.5])
 """
 from __future__ import annotations
 

@@ -10,6 +10,20 @@ freedom of ``F``:
     minimise  sum |C F D - G|^2   <=>   maximise  tr(F^T sum C^T G D^T),
 
 solved exactly by the SVD of ``sum C^T G D^T`` — no iteration, no local minimum.
+
+The frame fitted to a torus's exact normals and principal directions gives the net of the torus:
+
+>>> import numpy as np
+>>> from cyclidic_cad import CyclidicNet, primitives
+>>> mesh = primitives.torus(R=3, r=1, nu=4, nv=3, u_range=(0, 1.2), v_range=(0.2, 1.4))
+>>> P = mesh.vertices
+>>> rho = np.hypot(P[:, 0], P[:, 1])
+>>> n = P - 3 * np.stack([P[:, 0] / rho, P[:, 1] / rho, 0 * rho], 1)          # unit: r = 1
+>>> t_u = np.stack([-P[:, 1] / rho, P[:, 0] / rho, 0 * rho], 1)
+>>> frame, rms = fit_frame(mesh, target_corner_frames(mesh, n, np.stack([t_u, np.cross(n, t_u)], 1)))
+>>> X = CyclidicNet(mesh, frame).patches.evaluate([0.3, 0.7], [0.4]).reshape(-1, 3)
+>>> bool(rms < 1e-6), bool(np.abs(np.hypot(np.hypot(X[:, 0], X[:, 1]) - 3, X[:, 2]) - 1).max() < 1e-12)
+(True, True)
 """
 from __future__ import annotations
 

@@ -9,6 +9,16 @@ inside it (the covered fraction is reported).  Where neighbouring lines of one f
 than ``spread`` target lengths apart, a further line is traced between them, so the edge length
 stays within about ``[target / spread, spread * target]`` wherever the lines converge or diverge
 slowly.
+
+A 3 x 3 vertex grid has 4 cells; without a corner vertex, 3:
+
+>>> import numpy as np
+>>> valid = np.ones((3, 3), dtype=bool)
+>>> grid_faces(valid)[0].tolist()
+[[0, 3, 4, 1], [1, 4, 5, 2], [3, 6, 7, 4], [4, 7, 8, 5]]
+>>> valid[0, 0] = False
+>>> grid_faces(valid)[1].tolist()
+[[0, 1], [1, 0], [1, 1]]
 """
 from __future__ import annotations
 

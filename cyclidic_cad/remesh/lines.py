@@ -7,6 +7,18 @@ once.  A line stops where it leaves the surface's region (the last step is cut b
 boundary by bisection), where the principal directions become unreliable (anisotropy
 ``|k1 - k2|`` below ``tol.umbilic`` times the curvature scale: an umbilic region), or at its
 length limit.
+
+On a cylinder the lines of one family are the rulings (``u`` constant), of the other the circles
+(``v`` constant):
+
+>>> import numpy as np
+>>> from cyclidic_cad.remesh import FunctionSurface
+>>> cyl = FunctionSurface(lambda u, v: np.stack([np.cos(u), np.sin(u), v], -1), ((0, 1.5), (0, 1)))
+>>> ruling, circle = trace_lines(cyl, [[0.7, 0.5], [0.7, 0.5]], [0, 1], step=0.05, max_length=0.3)
+>>> ruling.uv[[0, -1]].round(9).tolist(), ruling.stops
+([[0.7, 0.2], [0.7, 0.8]], ('length', 'length'))
+>>> bool(np.ptp(circle.uv[:, 1]) < 1e-9), round(circle.length, 3)
+(True, 0.6)
 """
 from __future__ import annotations
 

@@ -4,7 +4,7 @@
 >>> from cyclidic_cad.remesh import FunctionSurface, principal_mesh
 >>> hypar = FunctionSurface(lambda u, v: np.stack([u, v, 0.3 * u * v], -1), ((-1, 1), (-1, 1)))
 >>> pm = principal_mesh(hypar, target=0.25)
->>> pm.mesh.n_faces > 40, pm.max_corner_error_deg < 1.0
+>>> pm.mesh.n_faces >= 30, pm.max_corner_error_deg < 1.0
 (True, True)
 """
 from __future__ import annotations

@@ -13,7 +13,7 @@ surface gives its first and second derivatives, which is all that principal dire
 >>> import numpy as np
 >>> s = FunctionSurface(lambda u, v: np.stack([u, v, u * v], -1), ((-1, 1), (-1, 1)))
 >>> d = s.derivatives(np.array([0.5]), np.array([0.25]))
->>> np.round(d[0], 6).tolist()    # x, x_u, x_v, x_uu, x_uv, x_vv at (0.5, 0.25)
+>>> (np.round(d[0], 6) + 0.0).tolist()    # x, x_u, x_v, x_uu, x_uv, x_vv at (0.5, 0.25)
 [[0.5, 0.25, 0.125], [1.0, 0.0, 0.25], [0.0, 1.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
 """
 from __future__ import annotations

@@ -8,6 +8,11 @@ solver run, results (pure numpy; meshing the exact faces with gmsh lives in
 * :mod:`.gridshell` — the beam model of a fabrication layout;
 * :mod:`.loads`, :mod:`.deck`, :mod:`.ccx`, :mod:`.solve` — nodal forces, deck, ``ccx`` run and parse;
 * :mod:`.output` — VTU, JSON summary, picture; :mod:`.sweep` — design sweeps on Dask.
+
+>>> spec = AnalysisSpec.from_dict({"model": "gridshell", "material": {"E": 2.1e11, "nu": 0.3, "density": 7850},
+...     "loads": [{"type": "pressure", "value": 1500}], "supports": [{"grid": ["u_min"], "fix": ["ux", "uy", "uz"]}]})
+>>> spec.model, spec.analyses, type(spec.loads[0]).__name__, spec.supports[0].dofs
+('gridshell', ('static',), 'Pressure', (1, 2, 3))
 """
 from .ccx import InsufficientSupportError, SolverError, SolverNotFound, find_ccx
 from .model import BeamModel, ShellMesh

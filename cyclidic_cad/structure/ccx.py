@@ -7,6 +7,12 @@ one linear elastic material, ``*BOUNDARY`` per supported node, and one step per 
 ``.dat`` file (displacements, reaction totals, buckling factors, 7 digits) and ``.frd`` file
 (stresses and mode shapes) are parsed here.  ``ccx`` comes from the Debian package
 ``calculix-ccx``; it is found on ``PATH``, through ``$CCX``, or given explicitly.
+
+>>> try:
+...     find_ccx("/nonexistent/ccx")
+... except SolverNotFound as err:
+...     print(err)
+ccx not found at '/nonexistent/ccx'
 """
 from __future__ import annotations
 

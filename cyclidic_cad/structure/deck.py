@@ -1,4 +1,26 @@
-"""The CalculiX input deck of a shell or beam model (plain text, Abaqus keyword style)."""
+"""The CalculiX input deck of a shell or beam model (plain text, Abaqus keyword style).
+
+One quadratic beam, clamped at its first node, under its self-weight:
+
+>>> import numpy as np
+>>> from cyclidic_cad.structure import AnalysisSpec, BeamModel
+>>> beam = BeamModel(nodes=np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]]), elements=np.array([[0, 1, 2]]),
+...                  section=np.array([[0.1, 0.05]]), axis_normal=np.array([[0.0, 0, 1]]),
+...                  element_kind=np.array([0]), vertex_nodes=np.array([0, 2]),
+...                  edge_segments=[np.array([[0, 1, 2]])], panel_quads=np.zeros((0, 4), dtype=int))
+>>> spec = AnalysisSpec.from_dict({"model": "gridshell", "material": {"E": 2.1e11, "nu": 0.3, "density": 7850},
+...     "loads": [{"type": "gravity", "g": [0, 0, -10]}],
+...     "supports": [{"vertices": [0], "fix": ["ux", "uy", "uz", "rx", "ry", "rz"]}]})
+>>> from cyclidic_cad.structure.loads import nodal_forces
+>>> fixed = support_dofs(beam, spec, None)
+>>> fixed
+{0: {1, 2, 3, 4, 5, 6}}
+>>> deck = write_deck(beam, spec, nodal_forces(beam, spec, None), fixed)
+>>> [line for line in deck.splitlines() if line.startswith("*")][:4]
+['*HEADING', '*NODE, NSET=NALL', '*ELEMENT, TYPE=B32R, ELSET=EALL', '*MATERIAL, NAME=MAT']
+>>> deck.count("*STATIC"), deck.splitlines()[deck.splitlines().index("*ELEMENT, TYPE=B32R, ELSET=EALL") + 1]
+(1, '1, 1, 2, 3')
+"""
 from __future__ import annotations
 
 import io

@@ -9,6 +9,19 @@
 * Panels carry load only: pressure and area loads go to the panel corners.
 
 Pure numpy (the layout comes from :func:`cyclidic_cad.fabrication.panel_layout`).
+
+A cylinder net of 2 x 1 patches with one panel per patch has no straight beams: its 7 edges are
+curved (or straight) members of 4 elements each, with a node at every net vertex:
+
+>>> from cyclidic_cad import CyclidicNet, primitives
+>>> from cyclidic_cad.structure import AnalysisSpec
+>>> net = CyclidicNet.natural(primitives.cylinder(radius=3, height=2, nu=2, nv=1, u_range=(0, 1.0)))
+>>> spec = AnalysisSpec.from_dict({"model": "gridshell", "material": {"E": 2.1e11, "nu": 0.3, "density": 7850},
+...     "section": {"height": 0.1, "width": 0.05, "panel_counts": 1}, "loads": [{"type": "gravity"}],
+...     "supports": [{"grid": ["u_min", "u_max"], "fix": ["ux", "uy", "uz"]}]})
+>>> model = gridshell_model(net, spec)
+>>> net.mesh.n_edges, model.n_elements, sorted(set(model.element_kind.tolist())), bool((model.vertex_nodes >= 0).all())
+(7, 28, [1], True)
 """
 from __future__ import annotations
 

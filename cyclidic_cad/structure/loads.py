@@ -3,6 +3,22 @@
 Every load is turned into nodal forces here (surface loads by 3 x 3 Gauss quadrature with the
 8-node shape functions, line loads by 3-point Gauss on the 3-node element edges), so the total
 applied load is known exactly and the solver's reactions can be checked against it.
+
+The self-weight of a 2 m steel beam of 0.1 x 0.05 m (785 N at g = 10) goes to its end, middle and
+end nodes in the proportions 1/6, 2/3, 1/6 (Simpson's rule, exact for the quadratic element):
+
+>>> import numpy as np
+>>> from cyclidic_cad.structure import AnalysisSpec, BeamModel
+>>> beam = BeamModel(nodes=np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]]), elements=np.array([[0, 1, 2]]),
+...                  section=np.array([[0.1, 0.05]]), axis_normal=np.array([[0.0, 0, 1]]),
+...                  element_kind=np.array([0]), vertex_nodes=np.array([0, 2]),
+...                  edge_segments=[np.array([[0, 1, 2]])], panel_quads=np.zeros((0, 4), dtype=int))
+>>> spec = AnalysisSpec.from_dict({"model": "gridshell", "material": {"E": 2.1e11, "nu": 0.3, "density": 7850},
+...     "loads": [{"type": "gravity", "g": [0, 0, -10]}],
+...     "supports": [{"vertices": [0], "fix": ["ux", "uy", "uz", "rx", "ry", "rz"]}]})
+>>> F = nodal_forces(beam, spec, None)
+>>> (F[:, 2] / F[:, 2].sum()).round(12).tolist(), round(float(F[:, 2].sum()), 9)
+([0.166666666667, 0.666666666667, 0.166666666667], -785.0)
 """
 from __future__ import annotations
 

@@ -4,6 +4,17 @@ from the net (vertices, edges, faces) to the model's nodes.
 Pure numpy.  Shell models come from :func:`cyclidic_cad.occ.fem_mesh.shell_mesh` (gmsh on the
 exact OCCT faces); gridshell models from :func:`cyclidic_cad.structure.gridshell.gridshell_model`.
 Node and element indices are 0-based here; the deck writer adds 1.
+
+The 8-node shape functions sum to 1 and are 1 at their own node (mid-side node 5 at
+``(1, 0)``); the 3-point Gauss rule integrates ``x^4`` over ``[-1, 1]`` exactly:
+
+>>> import numpy as np
+>>> N, dN_dxi, dN_deta = quad8_shape(np.array([0.0, 1.0]), np.array([0.0, 0.0]))
+>>> N.sum(axis=1).tolist(), int(np.argmax(N[1])), round(float(N[1].max()), 12)
+([1.0, 1.0], 5, 1.0)
+>>> x, w = GAUSS3
+>>> round(float(np.sum(w * x ** 4)), 12) == 2 / 5
+True
 """
 from __future__ import annotations
 

@@ -2,6 +2,24 @@
 
 meshio and matplotlib are imported inside the functions that write those files (the ``structure``
 extra); the rest of the package needs numpy only.
+
+The JSON summary of a (not yet solved) beam model under its self-weight:
+
+>>> import json, os, tempfile
+>>> import numpy as np
+>>> from cyclidic_cad.structure import AnalysisSpec, BeamModel, StructureResult
+>>> from cyclidic_cad.structure.loads import nodal_forces
+>>> beam = BeamModel(nodes=np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]]), elements=np.array([[0, 1, 2]]),
+...                  section=np.array([[0.1, 0.05]]), axis_normal=np.array([[0.0, 0, 1]]),
+...                  element_kind=np.array([0]), vertex_nodes=np.array([0, 2]),
+...                  edge_segments=[np.array([[0, 1, 2]])], panel_quads=np.zeros((0, 4), dtype=int))
+>>> spec = AnalysisSpec.from_dict({"model": "gridshell", "material": {"E": 2.1e11, "nu": 0.3, "density": 7850},
+...     "loads": [{"type": "gravity", "g": [0, 0, -10]}], "supports": [{"vertices": [0], "fix": ["ux"]}]})
+>>> res = StructureResult(beam, spec, nodal_forces(beam, spec, None))
+>>> path = write_summary(os.path.join(tempfile.mkdtemp(), "beam.analysis.json"), res)
+>>> s = json.load(open(path))
+>>> s["element_type"], s["nodes"], [round(x, 9) for x in s["load_sum"]]
+('B32R', 3, [0.0, 0.0, -785.0])
 """
 from __future__ import annotations
 

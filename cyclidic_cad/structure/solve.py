@@ -1,6 +1,18 @@
 """Solve a model with CalculiX and gather the results per net vertex.
 
->>> # doctest needs ccx and a model; see tests/structure
+The gridshell of a cylinder net under its self-weight, pinned along both straight sides, is in
+equilibrium: CalculiX's reaction totals balance the applied load (needs ``ccx``):
+
+>>> from cyclidic_cad import CyclidicNet, primitives
+>>> from cyclidic_cad.structure import AnalysisSpec
+>>> from cyclidic_cad.structure.gridshell import gridshell_model
+>>> net = CyclidicNet.natural(primitives.cylinder(radius=3, height=2, nu=2, nv=1, u_range=(0, 1.0)))
+>>> spec = AnalysisSpec.from_dict({"model": "gridshell", "material": {"E": 2.1e11, "nu": 0.3, "density": 7850},
+...     "section": {"height": 0.1, "width": 0.05, "panel_counts": 1}, "loads": [{"type": "gravity"}],
+...     "supports": [{"grid": ["u_min", "u_max"], "fix": ["ux", "uy", "uz"]}]})
+>>> res = solve(gridshell_model(net, spec), spec, net.mesh)
+>>> bool(res.load_sum[2] < 0), bool(res.imbalance < 1e-6), bool(0 < res.max_displacement < 0.01)
+(True, True, True)
 """
 from __future__ import annotations
 

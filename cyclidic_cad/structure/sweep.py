@@ -5,6 +5,11 @@ A failing point is recorded (``status = "failed"``, ``error``) and the sweep goe
 one row per point: the parameters, ``max_displacement``, ``max_vertical_deflection``,
 ``buckling_factor_1`` ..., ``imbalance``, timings, ``status``.  ``dask.distributed``, pandas,
 pyarrow and matplotlib are imported here only when a sweep runs (the ``structure`` extra).
+
+>>> grid_points({"R": parse_range("R", "10:12:3"), "crease_deg": parse_range("crease_deg", "20,30")})[:3]
+[{'R': 10.0, 'crease_deg': 20}, {'R': 10.0, 'crease_deg': 30}, {'R': 11.0, 'crease_deg': 20}]
+>>> len(grid_points({"R": [10.0, 11.0, 12.0], "crease_deg": [20, 30]}))
+6
 """
 from __future__ import annotations
 
