@@ -336,25 +336,37 @@ class FabricationModel:
         stops[fin, :3] = -Dp[fin]
         stops[fin, 3] = -req[fin]
         if self.members is not None:
-            # an end on one straight member (no node there) bears on it: its end plane is the
-            # member's side face towards the beam (a plane, the prism lying beyond it), so they
-            # touch in a face.  A curved member's sides are cones: a plane end touches them
-            # along a line at best, and keeps the stop square to the beam about the node axis.
+            # an end on one member (no node there) whose side towards the beam is a plane (a
+            # straight member's sides; a curved member's side swept by a segment perpendicular
+            # to its circle's axis) bears on it: its end plane is that face's plane, the whole
+            # member lying beyond it, so they touch in a face.  A cone side can only be touched
+            # by a plane along a line: there the stop stays square to the beam about its axis.
             nodes_at = (self._node_index()[vid] >= 0) if self.nodes is not None else np.zeros(2 * k, bool)
+            bearing = np.zeros(2 * k, bool)
             for j in np.nonzero(fin & ~nodes_at)[0].tolist():
                 mem = inc.get(int(vid[j]), ())
                 if len(mem) != 1:
                     continue
                 me = next(iter(mem))
-                if ms.angle[me] != 0.0:
+                best = None
+                for f in ms.surfaces[me][2:]:
+                    if f["type"] != "plane":
+                        continue
+                    nf = np.asarray(f["normal"], dtype=float)
+                    df = float(nf @ f["point"])
+                    side = ms.profile[me] @ nf - df
+                    if side.max() > -side.min():          # the member lies on the other side: flip
+                        nf, df = -nf, -df
+                    if nf @ Dp[j] > 0.5 and (best is None or nf @ Dp[j] > best[0] @ Dp[j]):
+                        best = (nf, df)
+                if best is None:
                     continue
-                side = ms.surfaces[me][2:]
-                N = np.array([f["normal"] for f in side])
-                f = int(np.argmax(N @ Dp[j]))
-                if not N[f] @ Dp[j] > 0.5:
-                    continue
-                stops[j, :3] = -N[f]
-                stops[j, 3] = -float(N[f] @ side[f]["point"])
+                stops[j, :3] = -best[0]
+                stops[j, 3] = -best[1]
+                bearing[j] = True
+            #: ``(beams, 2)``: ends (at ``p0``, ``p1``) in a member's plane side face
+            self.beam_ends_bearing = np.stack([bearing[:k], bearing[k:]], axis=1)
+            self.fit["beam_ends_bearing"] = int(bearing.sum())
         bs = build(stops)
         # crease vertices without members: beams across the crease end against the crease beams
         cr = lay.edge_on_crease[e]

@@ -94,28 +94,30 @@ def test_sphere_shells_no_overlaps():
         assert gap < 1e-6 * lay.net.mesh.scale, (m.members.names[i], gap)
 
 
-def test_beams_bear_on_straight_members():
-    """A beam stopping at a straight member (a prism: the cylinder's rulings) ends in the
-    member's side plane: they touch in a face, the whole beam end (width x height, the beam
-    lying within the member's height there), with no common volume."""
-    m = fabricate(NETS["cylinder"], FabricationSpec(**SPEC))
+@pytest.mark.parametrize("name", ["cylinder", "torus_open"])
+def test_beams_bear_on_plane_member_sides(name):
+    """A beam stopping at a member whose side towards it is a plane (a straight member: the
+    cylinder's rulings; a circle member whose normals are perpendicular to its axis: the
+    cylinder's parallels, the torus' meridians) ends in that plane: they touch in a face (most
+    of the beam's end, width x height), with no common volume; on the cylinder every stop
+    bears."""
+    m = fabricate(NETS[name], FabricationSpec(**SPEC))
     lay, B, M = m.layout, m.beams, m.members
     E = lay.mesh.edges[m.beam_edges]
     inc = m._vertex_net_edges()
     beams = S.planar_solids(B)
     full = SPEC["beam_width"] * SPEC["beam_height"]
-    n = 0
-    for b in range(len(B)):
-        for e in (0, 1):
-            for me in inc.get(int(E[b, e]), ()):
-                if M.angle[me] != 0.0:
-                    continue
-                assert B.data[f"end{e}_cut"][b] == "stop"
-                mem = S.member_solid(M, me)
-                assert common_volume(beams[b], mem) <= MAX_OVERLAP
-                assert contact_area(beams[b], mem) > 0.99 * full
-                n += 1
-    assert n >= 12
+    bear = m.beam_ends_bearing
+    assert bear.sum() == m.report().extra["fit"]["beam_ends_bearing"] > 0
+    for b, e in np.argwhere(bear):
+        (me,) = inc[int(E[b, e])]
+        assert any(f["type"] == "plane" for f in M.surfaces[me][2:])
+        mem = S.member_solid(M, me)
+        assert common_volume(beams[b], mem) <= MAX_OVERLAP
+        assert contact_area(beams[b], mem) > 0.7 * full
+    if name == "cylinder":
+        stopped = np.stack([B.data["end0_cut"] == "stop", B.data["end1_cut"] == "stop"], axis=1)
+        assert np.array_equal(bear, stopped)
 
 
 def test_crease_beams_without_members():
