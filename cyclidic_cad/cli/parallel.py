@@ -20,7 +20,8 @@ import numpy as np
 
 from ..errors import CyclidicInputError
 
-__all__ = ["jobs_count", "solid_sample", "check_solids", "PLANAR_STRIDE", "CURVED_STRIDE"]
+__all__ = ["jobs_count", "solid_sample", "check_solids", "start_check_solids", "PendingCheck", "PLANAR_STRIDE",
+           "CURVED_STRIDE"]
 
 PLANAR_STRIDE = 16
 CURVED_STRIDE = 4
@@ -103,3 +104,49 @@ def check_solids(items, jobs: int = 1, full: bool = False, shapes: dict | None =
         invalid.sort(key=lambda gi: (order[gi[0]], gi[1]))
     return {"checked": checked, "total": int(sum(len(o) for _, o, _ in items)), "invalid": invalid,
             "full": bool(full), "jobs": int(workers)}
+
+
+class PendingCheck:
+    """A solid check under way in forked workers while the build goes on (:func:`start_check_solids`);
+    :meth:`result` waits for it and gives what :func:`check_solids` gives, :meth:`kill` stops it."""
+
+    def __init__(self, result=None, pool=None, pending=None, picks=None, meta=None):
+        self._result, self._pool, self._pending, self._picks, self._meta = result, pool, pending, picks, meta
+
+    def result(self) -> dict:
+        if self._result is None:
+            try:
+                invalid = [(g, i) for g, bad, _ in self._pending.get() for i in bad]
+            finally:
+                self.kill()
+            order = {g: k for k, (g, *_rest) in enumerate(self._picks)}
+            invalid.sort(key=lambda gi: (order[gi[0]], gi[1]))
+            self._result = {**self._meta, "invalid": invalid}
+        return self._result
+
+    def kill(self):
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
+            _WORK.clear()
+
+
+def start_check_solids(items, jobs: int = 1, full: bool = False, shapes: dict | None = None) -> PendingCheck:
+    """:func:`check_solids` in the background: with ``jobs >= 2`` (and at least
+    :data:`MIN_PARALLEL` solids to check) ``jobs - 1`` forked workers check every sampled solid
+    (rebuilt from its description) while this process goes on, e.g. writing the STEP file; else the
+    check runs here and now.  The result (sorted invalid solids) is the serial one."""
+    picks = [(g, obj, fn, solid_sample(len(obj), g, full)) for g, obj, fn in items]
+    checked = int(sum(len(p) for *_, p in picks))
+    if jobs <= 1 or checked < MIN_PARALLEL:
+        return PendingCheck(result=check_solids(items, 1, full, shapes))
+    import multiprocessing as mp
+    tasks = [(g, chunk) for g, _, _, idx in picks for chunk in np.array_split(idx, max(1, len(idx) // 64))
+             if len(chunk)]
+    _WORK.clear()
+    _WORK.update({g: (obj, fn) for g, obj, fn, _ in picks})
+    pool = mp.get_context("fork").Pool(jobs - 1)
+    meta = {"checked": checked, "total": int(sum(len(o) for _, o, _ in items)), "full": bool(full),
+            "jobs": int(jobs), "background": True}
+    return PendingCheck(pool=pool, pending=pool.map_async(_check_chunk, tasks, chunksize=1), picks=picks, meta=meta)

@@ -566,7 +566,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                        "max_node_torsion_rad": 0.0, "max_offset_error": 0.0})
     fmts = ("png",) if opts.preview else tuple(opts.formats)
     written = []
-    checker = None
+    checker = solid_check = None
     created, tmp = False, None
     try:
         created, tmp = _staging(out_dir, name)
@@ -575,7 +575,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         needs_occ = any(f in fmts for f in ("step", "brep", "glb", "stl"))
         report["step_valid"] = None
         if needs_occ:
-            model = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs, opts.full_check)
+            model, solid_check = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs,
+                                            opts.full_check)
             if "step" in fmts:
                 from ..occ import export_step
                 with T("step"), status("writing STEP", progress_stream):
@@ -588,6 +589,9 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                     checker = _StepCheck(path("step"), _count_faces(model.compound()), len(net.patches),
                                          os.path.join(tmp, "names.json"), full=opts.full_check)
                 report["step_bytes"] = os.path.getsize(path("step"))
+            if solid_check is not None:  # the workers checked solids while the STEP file was written
+                solid_check()
+                solid_check = None
             if "brep" in fmts:
                 from ..occ import export_brep
                 with T("brep"):
@@ -674,6 +678,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     except BaseException:
         if checker is not None:
             checker.kill()
+        if solid_check is not None:
+            solid_check.kill()
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
         if created:
@@ -822,15 +828,20 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
                     shapes.append(fn(obj, i))
                     bar.advance()
                 groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names)))
-        from .parallel import check_solids, solid_sample  # issue 17: a stated sample, over a pool
-        n_check = sum(len(solid_sample(len(o), g, full_check)) for g, o, _ in items)
-        with T("solid_check"), Progress("checking", n_check, stream=stream) as bar:
-            chk = check_solids(items, jobs, full_check, {g.name: g.shapes for g in groups[n_surface:]}, bar)
-        invalid += len(chk["invalid"])
-        report["invalid_solids"] = int(invalid)
-        report["solid_check"] = {"checked": chk["checked"], "total": chk["total"], "full": chk["full"],
-                                 "jobs": chk["jobs"], "invalid": [f"{g}[{i}]" for g, i in chk["invalid"][:20]]}
-    return Model(name, groups)
+        # issue 17: a stated sample, checked by forked workers while the STEP file is written
+        from .parallel import start_check_solids
+        with T("solid_check"):
+            pending = start_check_solids(items, jobs, full_check, {g.name: g.shapes for g in groups[n_surface:]})
+
+        def solid_check_done():
+            with T("solid_check"), status("checking solids", stream):
+                chk = pending.result()
+            report["invalid_solids"] = int(invalid + len(chk["invalid"]))
+            report["solid_check"] = {"checked": chk["checked"], "total": chk["total"], "full": chk["full"],
+                                     "jobs": chk["jobs"], "invalid": [f"{g}[{i}]" for g, i in chk["invalid"][:20]]}
+        solid_check_done.kill = pending.kill
+        return Model(name, groups), solid_check_done
+    return Model(name, groups), None
 
 
 class _StepCheck:
