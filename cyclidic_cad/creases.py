@@ -6,6 +6,20 @@ arc's tangent (positive = ridge, see :mod:`cyclidic_cad.frames`).  The paper's r
 enforced by :func:`edge_angles`: the angle lies in (-pi, pi) and is not 0, it is constant along a polyline, a vertex has creases in
 one direction only, a crease runs through a vertex straight (to the opposite edge) and does not
 stop inside the surface.
+
+A 20 degree ridge along a whole grid line of a torus patch, and a crease that stops inside:
+
+>>> import numpy as np
+>>> from cyclidic_cad import CreaseError, primitives
+>>> mesh = primitives.torus(R=3, r=1, nu=4, nv=3, u_range=(0, 1.2), v_range=(0.2, 1.4))
+>>> angles, owner = edge_angles(mesh, [Crease.degrees([(i * 4 + 1, (i + 1) * 4 + 1) for i in range(4)], 20.0)])
+>>> np.degrees(angles[owner == 0]).round(9).tolist(), int((owner < 0).sum()) == mesh.n_edges - 4
+([20.0, 20.0, 20.0, 20.0], True)
+>>> try:
+...     edge_angles(mesh, [Crease.degrees([(1, 5)], 20.0)])
+... except CreaseError as err:
+...     print(err)
+the crease through edge 1-5 stops at interior vertex 5; a crease must run to the boundary or close on itself
 """
 from __future__ import annotations
 

@@ -16,6 +16,17 @@ Patches whose weights are not all positive (an arc of 180 degrees or more, a neg
 weight) are represented exactly as multi-span B-splines by uniform knot insertion (the same
 parametrisation, positive weights); singular patches (a curvature circle collapsing to a point)
 and patches through infinity are refused with the face named.
+
+The Bernstein basis sums to 1, and the patches of a torus net lie on the torus:
+
+>>> import numpy as np
+>>> from cyclidic_cad import CyclidicNet, primitives
+>>> bernstein(np.array([0.5])).tolist()
+[[0.25, 0.5, 0.25]]
+>>> ps = CyclidicNet.natural(primitives.torus(R=3, r=1, nu=4, nv=3, u_range=(0, 1.2), v_range=(0.2, 1.4))).patches
+>>> X = ps.evaluate([0.0, 0.3, 1.0], [0.5]).reshape(-1, 3)
+>>> bool(np.abs(np.hypot(np.hypot(X[:, 0], X[:, 1]) - 3, X[:, 2]) - 1).max() < 1e-12), ps.nurbs(0).weights.shape
+(True, (3, 3))
 """
 from __future__ import annotations
 

@@ -28,18 +28,11 @@ def _missing(need: str) -> bool:
         return shutil.which(os.environ.get("CCX") or need.split(":", 1)[1]) is None
     return importlib.util.find_spec(need) is None
 
-#: public modules whose code other engineers were changing while the examples were written
-#: (issue 15): their examples are still to be added; this list may only shrink
-PENDING = {
-    "cyclidic_cad.creases", "cyclidic_cad.patches",
-    "cyclidic_cad.fabrication", "cyclidic_cad.fabrication.caps", "cyclidic_cad.fabrication.clashes",
-    "cyclidic_cad.fabrication.joints", "cyclidic_cad.fabrication.solids",
-    "cyclidic_cad.openings", "cyclidic_cad.openings.build", "cyclidic_cad.openings.caps",
-    "cyclidic_cad.openings.holonomy", "cyclidic_cad.openings.shrink", "cyclidic_cad.openings.strips",
-    "cyclidic_cad.openings.testmeshes",
-    "cyclidic_cad.regions.build", "cyclidic_cad.regions.gaps", "cyclidic_cad.regions.matching",
-    "cyclidic_cad.regions.seams",
-}
+
+#: public modules still without examples: fabrication.caps needs a net with openings, whose
+#: construction (openings.build_openings) takes far longer than an example may; this list may
+#: only shrink
+PENDING = {"cyclidic_cad.fabrication.caps"}
 
 
 def core_modules():

@@ -10,6 +10,13 @@ gives it the pairs worth checking and clears the pairs that a plane provably sep
   planes has the other solid on its far side, a node cylinder on the far side of a face plane
   of a planar solid: they cannot overlap, whatever a Boolean would say.  Solids that touch in
   a face are cleared this way; only the rest go to the Boolean.
+
+Of three unit boxes, the first two overlap and the third is apart:
+
+>>> import numpy as np
+>>> lo = np.array([[0, 0, 0], [0.5, 0.5, 0.5], [3, 3, 3]], dtype=float)
+>>> candidate_pairs(lo, lo + 1).tolist()
+[[0, 1]]
 """
 from __future__ import annotations
 

@@ -12,6 +12,16 @@ Every clearance of :mod:`cyclidic_cad.fabrication.model` is the extreme of a lin
 * a beam (convex polyhedron) clipped to the slab between another beam's side planes: the
   extreme is at a vertex inside the slab or where an edge crosses a slab plane
   (:func:`convex_slab_max`).
+
+The point ``(1, 0, 0)`` turned about ``z`` by up to 90 degrees reaches ``x + y = sqrt 2`` half way;
+a cylinder of radius 0.5 and height 2 on the z axis reaches ``x + z = 2.5``:
+
+>>> import numpy as np
+>>> z = np.array([0.0, 0.0, 1.0])
+>>> round(arc_extreme(np.array([[1.0, 0, 0]]), np.zeros(3), z, None, 0.0, np.pi / 2, np.array([1.0, 1, 0])), 12)
+1.414213562373
+>>> float(cylinder_support(np.zeros(3), z, 0.5, 2.0, np.array([1.0, 0.0, 1.0])))
+2.5
 """
 from __future__ import annotations
 

@@ -13,6 +13,13 @@ Nothing here imports a CAD kernel.  A solid is described so that any B-rep kerne
   revolution of straight segments coplanar with the axis: exact cones, cylinders or planes,
   listed with their parameters in :attr:`MemberSet.surfaces`.
 * :class:`NodeSet` — cylinders along node axes.
+
+A cube of side 2 in the panels' vertex and face order (bottom loop, top loop):
+
+>>> import numpy as np
+>>> cube = 2.0 * np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]])
+>>> polyhedron_volumes(cube, PANEL_FACES).tolist()
+[8.0]
 """
 from __future__ import annotations
 

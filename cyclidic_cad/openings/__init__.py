@@ -12,6 +12,11 @@ refinement along curvature lines and rings of circular quads on the cap spheres
 (:mod:`cyclidic_cad.openings.shrink`).  :func:`build_openings` does it all.
 
 Pure numpy/scipy.  See ``docs/openings.md``.
+
+>>> from cyclidic_cad.openings.testmeshes import cube_sphere_dome
+>>> res = make_openings(cube_sphere_dome(4))                 # its four valence-3 corners
+>>> len(res.openings), [len(o.loop) for o in res.openings], res.mesh.n_faces
+(4, [6, 6, 6, 6], 36)
 """
 from .build import OpeningsResult, build_openings, closure_residuals, seed_frame, strip_closures
 from .caps import CAP_KINDS, Cap, CapConstraint, fit_cap, loop_sides

@@ -6,6 +6,15 @@ frame-closure (holonomy) condition around every opening added to the optimisatio
 ``caps=``, the condition that each opening's boundary arcs lie on one sphere or plane), builds the
 :class:`~cyclidic_cad.CyclidicNet` (whose own closure check then passes) and reports, per
 opening, the closure residual (measured on the net's own frames) and the cap with its gap.
+
+The seed frame of a face is its corner 0 with the face's normal side:
+
+>>> import numpy as np
+>>> from cyclidic_cad import primitives
+>>> mesh = primitives.torus(R=3, r=1, nu=4, nv=3, u_range=(0, 1), v_range=(0, 1))
+>>> f = seed_frame(mesh, 2)
+>>> f.face, f.vertex == int(mesh.faces[2, 0]), round(float(np.linalg.norm(f.normal)), 12)
+(2, True, 1.0)
 """
 from __future__ import annotations
 

@@ -23,6 +23,17 @@ This module
 
 On a sphere (every vertex on it, the seed normal radial) the net's patches are pieces of that
 sphere and the spherical cap is exact with no constraint at all.
+
+The sphere and the plane through points on them:
+
+>>> import numpy as np
+>>> P = 2 * np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 0, 0], [0, 0, -1]]) + [1, 2, 3]
+>>> centre, radius = fit_sphere(P)
+>>> centre.round(12).tolist(), round(radius, 12)
+([1.0, 2.0, 3.0], 2.0)
+>>> point, normal = fit_plane(np.array([[0, 0, 1.0], [1, 0, 1], [0, 1, 1]]))
+>>> (np.abs(normal) + 0.0).tolist()
+[0.0, 0.0, 1.0]
 """
 from __future__ import annotations
 

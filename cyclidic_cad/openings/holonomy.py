@@ -22,6 +22,12 @@ vertices only.
 Everything is computed with the same building blocks as :class:`~cyclidic_cad.frames.Transport`
 (``_corner_left``, ``crease_matrix``, ``SWAP``), crossing by crossing as ``Transport._cross``
 does, so a residual of 0 here is what :class:`~cyclidic_cad.CyclidicNet` accepts.
+
+>>> import numpy as np
+>>> c, s = np.cos(0.3), np.sin(0.3)
+>>> angle, axis = rotation_angle_axis(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]))
+>>> round(angle, 12), (axis.round(12) + 0.0).tolist()
+(0.3, [0.0, 0.0, 1.0])
 """
 from __future__ import annotations
 

@@ -13,6 +13,15 @@ bottom goes round all four openings.  Nothing in the frame closure makes ``R = 1
 one row per closed strip, ``t_back(1/2) - 1/2`` for the parameter ``1/2`` carried once round
 with the patches computed from the frame carried from the seed, exactly as the net and the
 layout do.
+
+A whole torus grid of 6 x 4 faces has 4 closed strips around the axis and 6 around the tube; a
+tube piece closed only around the axis has 4:
+
+>>> from cyclidic_cad import primitives
+>>> len(closed_strips(primitives.torus(R=3, r=1, nu=6, nv=4)))
+10
+>>> len(closed_strips(primitives.torus(R=3, r=1, nu=6, nv=4, v_range=(0, 1))))
+4
 """
 from __future__ import annotations
 

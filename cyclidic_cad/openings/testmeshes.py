@@ -9,6 +9,11 @@
 
 The meshes are *not* circular: they are inputs for :func:`cyclidic_cad.optimize.circularize`
 and :func:`cyclidic_cad.openings.build_openings`.
+
+>>> import numpy as np
+>>> m = cube_sphere_dome(2)
+>>> m.n_vertices, m.n_faces, bool(np.allclose(np.linalg.norm(m.vertices, axis=1), 1.0))
+(17, 12, True)
 """
 from __future__ import annotations
 

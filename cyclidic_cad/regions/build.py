@@ -18,6 +18,14 @@ therefore needed only once per run, and not at all on the runs the frame is carr
 optimisation: the circularized mesh supports regions whose seam arcs coincide.
 
 Everything here is pure numpy/scipy; :mod:`cyclidic_cad.occ.regions` makes the OCCT shell.
+
+>>> from cyclidic_cad import primitives
+>>> mesh = primitives.torus(R=3, r=1, nu=6, nv=4, u_range=(0, 1.5), v_range=(0.3, 1.6))
+>>> FRAME_RULES
+('carried', 'natural', 'seed', 'fair')
+>>> res = build_regions(mesh, [[15, 16, 17, 18, 19]], frames="natural")
+>>> res.split.n_regions, len(res.nets), bool(res.shared.all())
+(2, 2, True)
 """
 from __future__ import annotations
 

@@ -6,6 +6,18 @@ corner frame's column for the edge, as in :meth:`cyclidic_cad.CyclidicNet.edge_t
 arcs coincide iff the two tangents at ``a`` are equal; otherwise they meet only at ``a`` and
 ``b`` and :func:`arc_gap` measures the largest distance between them (the Hausdorff distance:
 point-to-arc distances in closed form, maximised over the arc parameter).
+
+The quarter circle from ``(1, 0, 0)`` (tangent ``y``) to ``(0, 1, 0)``: its midpoint, and two
+points at distance 1 from it:
+
+>>> import numpy as np
+>>> p0, t, p2 = np.array([1.0, 0, 0]), np.array([0.0, 1, 0]), np.array([0.0, 1, 0])
+>>> (arc_point(p0, t, p2, np.array([0.5])).round(12) + 0.0).tolist()
+[[0.707106781187, 0.707106781187, 0.0]]
+>>> point_arc_distance(np.array([[2.0, 0, 0], [0.0, 0, 0]]), p0, t, p2).round(12).tolist()
+[1.0, 1.0]
+>>> float(arc_gap(p0, t, t, p2))              # the same tangent on both sides: no gap
+0.0
 """
 from __future__ import annotations
 

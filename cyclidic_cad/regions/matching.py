@@ -15,6 +15,15 @@ gives the 3 residual rows ``T_0 - T_1`` (the two sides' unit tangents at the run
 :func:`cyclidic_cad.optimize.optimize` (``extra=``), with a central-difference Jacobian over the
 vertices of the two chains of faces from the root's seed face — the same construction as the
 holonomy rows (:class:`cyclidic_cad.openings.holonomy.HolonomyConstraint`).
+
+Two regions on either side of one seam: the tree is rooted at region 0, region 1 hangs on it:
+
+>>> from cyclidic_cad import primitives
+>>> from cyclidic_cad.regions import split_regions
+>>> mesh = primitives.torus(R=3, r=1, nu=6, nv=4, u_range=(0, 1.5), v_range=(0.3, 1.6))
+>>> tree = region_tree(split_regions(mesh, [[15, 16, 17, 18, 19]]))
+>>> int(tree.root), [int(p) for p in tree.parent]
+(0, [-1, 0])
 """
 from __future__ import annotations
 

@@ -13,6 +13,14 @@ Seam edges are grouped into *runs*: maximal chains of a seam that go straight th
 run the two sides' arcs coincide on every edge as soon as they coincide on one
 (:mod:`cyclidic_cad.regions.build` explains why); that is what keeps the seam-matching
 conditions few.
+
+>>> from cyclidic_cad import primitives
+>>> parse_seams("15,16,17;3,4")
+((15, 16, 17), (3, 4))
+>>> mesh = primitives.torus(R=3, r=1, nu=6, nv=4, u_range=(0, 1.5), v_range=(0.3, 1.6))
+>>> split = split_regions(mesh, [[15, 16, 17, 18, 19]])      # a whole curvature line
+>>> split.n_regions, sorted(len(r.faces) for r in split.regions)
+(2, [12, 12])
 """
 from __future__ import annotations
 
