@@ -319,7 +319,7 @@ def _project(X, Q, free, tol, max_iter):
     return Xc, res
 
 
-def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60, guess: str = "copy"):
+def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60):
     """Rings of concyclic quads inside a planar ``n``-gon loop.
 
     Parameters
@@ -328,8 +328,6 @@ def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60
     corners: (n,) int — positions in ``W`` of the n-gon's corners (increasing); every side must
         have at least ``2 (rings + 1)`` edges.
     rings: number of rings.
-    guess: ``"copy"`` (below) or ``"offset"``: each loop point moved along the polygon's inward
-        normal by its mean edge length, a corner's point to ``m1 + m2 - c``.
 
     Each ring is guessed as a smaller copy of the (guessed) loop before it (each side resampled at
     ``k - 2`` equal arc lengths, scaled by ``(k - 2) / k`` about the loop's centroid, so the
@@ -364,21 +362,13 @@ def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60
         sc = (max(ks) - 2.0) / max(ks)
         base = len(X)
         pts, side_ids = [], []
-        tang = np.roll(P, -1, axis=0) - np.roll(P, 1, axis=0)
-        inward = np.stack([-tang[:, 1], tang[:, 0]], axis=1) * np.sign(area)
-        inward /= np.linalg.norm(inward, axis=1, keepdims=True)
-        width = 0.5 * (np.linalg.norm(np.roll(P, -1, axis=0) - P, axis=1) + np.linalg.norm(P - np.roll(P, 1, axis=0), axis=1))
         for j in range(n):
             c, k = int(cpos[j]), ks[j]
-            side_ids.append(base + len(pts) + np.arange(k - 2))
-            if guess == "offset":          # each loop point moved inwards by the local edge length
-                pts.append(P[(c - 1) % Lr] + P[(c + 1) % Lr] - P[c])
-                pts.extend(P[(c + i) % Lr] + width[(c + i) % Lr] * inward[(c + i) % Lr] for i in range(2, k - 1))
-                continue
             S_ = P[[(c + i) % Lr for i in range(k + 1)]]
             ell = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(S_, axis=0), axis=1))]
             t = np.linspace(0.0, ell[-1], k - 1)[:-1]              # the inner side's points but its end
             Si = np.stack([np.interp(t, ell, S_[:, 0]), np.interp(t, ell, S_[:, 1])], axis=1)
+            side_ids.append(base + len(pts) + np.arange(k - 2))
             pts.extend(g + sc * (Si - g))
         inner, inner_c, new_q = [], [], []
         for j in range(n):
@@ -406,7 +396,8 @@ def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60
         bad = np.nonzero(np.any(sign * turn <= 1e-3, axis=1))[0]
         if bad.size:
             raise ValueError(f"{bad.size} of the {len(quads)} ring quads fold or collapse (the first in ring "
-                             f"{_ring_of(quads, bad[0], L, corners, rings)})")
+                             f"{_ring_of(quads, bad[0], L, corners, rings)}); the opening is too far from a regular "
+                             "n-gon on its cap sphere for this guess")
     return X[L:], quads, loop, cpos
 
 
@@ -573,13 +564,7 @@ def _shrink_once(net, ops, input_mesh, sizes, caps0, r, tol):
         try:
             pts, Q, inner, ic = ring_rings(W, pos, r - 1)
         except ValueError as err:
-            try:                           # the other guess
-                pts, Q, inner, ic = ring_rings(W, pos, r - 1, guess="offset")
-            except ValueError as err2:
-                raise ShrinkError(f"the opening at vertex {centre}: no {r - 1} rings of circular quads on its cap "
-                                  f"sphere: {err} from a smaller copy of the loop, {err2} from the loop offset "
-                                  "inwards; the loop is too far from a regular n-gon there (a larger max_opening "
-                                  "needs fewer rings)", vertex=centre) from None
+            raise ShrinkError(f"the opening at vertex {centre}: {err}", vertex=centre) from None
         X3 = to_sphere(pts)
         drift.append(float(np.abs(np.linalg.norm(X3 - C, axis=1) - rho).max()) if len(X3) else 0.0)
         L = len(loop)
