@@ -509,7 +509,7 @@ class FabricationModel:
             ti.append(mem)
             tca.append(np.full(len(mem), -1))
             tcb.append(pos % 4)
-        # the old order: panels along the members, then per member (start, end) the panels at its ends
+        # tasks: the panels along the members, then at every member start and end the panels there
         TP, TI, CA, CB = (np.concatenate(x).astype(np.int64) for x in (tp, ti, tca, tcb))
         end = CA < 0
         st = np.where(straight[:, None], sdir, np.nan)[TI]
