@@ -62,6 +62,13 @@ def test_torus_patch_slab_is_the_steiner_volume_and_the_ocp_volume(th, side):
     assert abs(f["volume"] - occ_volume(th["torus_net"], t, side)) < 1e-9 * expect
 
 
+def test_saved_document_reopens_with_its_thickness(th):
+    f = th["reopened"]
+    assert f["t"] == 250.0 and f["side"] == "centre" and f["type"] == "Solid" and f["valid"]
+    assert f["volume"] == pytest.approx(f["saved_volume"], rel=1e-12) and "Invalid" not in f["state"]
+    assert abs(f["volume"] - th["torus"]["centre"]["volume"]) < 1e-9 * f["volume"]
+
+
 def test_closed_torus_thickens_to_a_hollow_solid(th):
     f = th["closed"]
     t = 200.0

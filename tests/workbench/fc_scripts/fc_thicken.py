@@ -79,6 +79,19 @@ def main(p):
     doc.recompute()
     res["back_to_surface"] = facts(n)
 
+    # saved and reopened: the properties come back and the recompute gives the same solid
+    make.set_thickness(n, 250.0, "centre")
+    doc.recompute()
+    vol, name = float(n.Shape.Volume), n.Name
+    path = os.path.join(H.workdir(), "thick.FCStd")
+    doc.saveAs(path)
+    FreeCAD.closeDocument(doc.Name)
+    doc = FreeCAD.openDocument(path)
+    n = doc.getObject(name)
+    n.touch()
+    doc.recompute()
+    res["reopened"] = dict(facts(n), saved_volume=vol, t=float(n.Thickness.Value), side=n.ThicknessSide)
+
     # the closed torus, centred: a hollow solid
     mc = make.make_primitive_mesh("Torus", doc, NU=10, NV=8, MajorRadius=3000.0, MinorRadius=1000.0)
     nc = make.make_net(mc, Thickness=200.0, ThicknessSide="centre")
