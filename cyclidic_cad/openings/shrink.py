@@ -319,7 +319,7 @@ def _project(X, Q, free, tol, max_iter):
     return Xc, res
 
 
-def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60):
+def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60, guess: str = "copy"):
     """Rings of concyclic quads inside a planar ``n``-gon loop.
 
     Parameters
@@ -328,6 +328,8 @@ def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60
     corners: (n,) int — positions in ``W`` of the n-gon's corners (increasing); every side must
         have at least ``2 (rings + 1)`` edges.
     rings: number of rings.
+    guess: ``"copy"`` (below) or ``"offset"``: each loop point moved along the polygon's inward
+        normal by its mean edge length, a corner's point to ``m1 + m2 - c``.
 
     Each ring is guessed as a smaller copy of the (guessed) loop before it (each side resampled at
     ``k - 2`` equal arc lengths, scaled by ``(k - 2) / k`` about the loop's centroid, so the
@@ -362,13 +364,21 @@ def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60
         sc = (max(ks) - 2.0) / max(ks)
         base = len(X)
         pts, side_ids = [], []
+        tang = np.roll(P, -1, axis=0) - np.roll(P, 1, axis=0)
+        inward = np.stack([-tang[:, 1], tang[:, 0]], axis=1) * np.sign(area)
+        inward /= np.linalg.norm(inward, axis=1, keepdims=True)
+        width = 0.5 * (np.linalg.norm(np.roll(P, -1, axis=0) - P, axis=1) + np.linalg.norm(P - np.roll(P, 1, axis=0), axis=1))
         for j in range(n):
             c, k = int(cpos[j]), ks[j]
+            side_ids.append(base + len(pts) + np.arange(k - 2))
+            if guess == "offset":          # each loop point moved inwards by the local edge length
+                pts.append(P[(c - 1) % Lr] + P[(c + 1) % Lr] - P[c])
+                pts.extend(P[(c + i) % Lr] + width[(c + i) % Lr] * inward[(c + i) % Lr] for i in range(2, k - 1))
+                continue
             S_ = P[[(c + i) % Lr for i in range(k + 1)]]
             ell = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(S_, axis=0), axis=1))]
             t = np.linspace(0.0, ell[-1], k - 1)[:-1]              # the inner side's points but its end
             Si = np.stack([np.interp(t, ell, S_[:, 0]), np.interp(t, ell, S_[:, 1])], axis=1)
-            side_ids.append(base + len(pts) + np.arange(k - 2))
             pts.extend(g + sc * (Si - g))
         inner, inner_c, new_q = [], [], []
         for j in range(n):
@@ -396,8 +406,7 @@ def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60
         bad = np.nonzero(np.any(sign * turn <= 1e-3, axis=1))[0]
         if bad.size:
             raise ValueError(f"{bad.size} of the {len(quads)} ring quads fold or collapse (the first in ring "
-                             f"{_ring_of(quads, bad[0], L, corners, rings)}); the opening is too far from a regular "
-                             "n-gon on its cap sphere for this guess")
+                             f"{_ring_of(quads, bad[0], L, corners, rings)})")
     return X[L:], quads, loop, cpos
 
 
@@ -530,7 +539,15 @@ def shrink_openings(result, openings=None, *, max_opening: float, tol: Tolerance
     r = max(2, int(np.ceil(biggest / max_opening)))
     last = None
     while r <= max_refinement:
-        res = _shrink_once(net, ops, input_mesh, sizes, caps0, r, tol)
+        try:
+            res = _shrink_once(net, ops, input_mesh, sizes, caps0, r, tol)
+        except ShrinkError as err:
+            if last is None:
+                raise
+            worst = max(last.per_opening, key=lambda p: p.size_after)
+            raise ShrinkError(f"{err}; with {r - 2} ring{'s' if r != 3 else ''} the opening at vertex {worst.centre} is "
+                              f"{worst.size_after:.3g} across (max_opening={max_opening:.3g})",
+                              vertex=err.vertex) from None
         last = res
         if max(p.size_after for p in res.per_opening) <= max_opening:
             return res
@@ -564,7 +581,13 @@ def _shrink_once(net, ops, input_mesh, sizes, caps0, r, tol):
         try:
             pts, Q, inner, ic = ring_rings(W, pos, r - 1)
         except ValueError as err:
-            raise ShrinkError(f"the opening at vertex {centre}: {err}", vertex=centre) from None
+            try:                           # the other guess
+                pts, Q, inner, ic = ring_rings(W, pos, r - 1, guess="offset")
+            except ValueError as err2:
+                raise ShrinkError(f"the opening at vertex {centre}: no {r - 1} rings of circular quads on its cap "
+                                  f"sphere: {err} from a smaller copy of the loop, {err2} from the loop offset "
+                                  "inwards; the loop is too far from a regular n-gon there (a larger max_opening "
+                                  "needs fewer rings)", vertex=centre) from None
         X3 = to_sphere(pts)
         drift.append(float(np.abs(np.linalg.norm(X3 - C, axis=1) - rho).max()) if len(X3) else 0.0)
         L = len(loop)

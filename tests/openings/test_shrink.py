@@ -215,6 +215,10 @@ def test_torus_corner_one_ring():
     P = s.net.patches.evaluate(np.linspace(0, 1, 5), np.linspace(0, 1, 5), faces=s.ring_faces)
     assert np.abs(np.linalg.norm(P - c0.centre, axis=-1) - c0.radius).max() <= 1e-9
     assert s.caps[0].gap <= 1e-10
+    # two rings (r = 3) fold on this wavy loop: refused, naming the opening and the ring
+    with pytest.raises(ShrinkError, match=r"opening at vertex 0: no 2 rings of circular quads on its cap sphere: "
+                                          r"\d+ of the 24 ring quads fold or collapse \(the first in ring \d\)"):
+        shrink_openings(r, max_opening=0.45 * before)
     # through build_openings(max_opening=): the same result, reported
     b = build_openings(torus_corner3(3), caps="sphere", max_opening=0.6 * before)
     assert b.converged and b.shrink is not None and b.net.mesh.n_faces == s.net.mesh.n_faces
