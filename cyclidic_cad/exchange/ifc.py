@@ -2,7 +2,8 @@
 ``IfcFacetedBrep`` solids, exactly their polyhedra), the curved members as ``IfcMember``
 (``IfcRevolvedAreaSolid``: the member's rectangular section revolved about its arc's circle axis
 by the arc's angle, exactly the solid of :class:`~cyclidic_cad.fabrication.MemberSet`; an
-``IfcExtrudedAreaSolid`` for a straight boundary), the cyclide surface as one ``IfcCovering``
+``IfcExtrudedAreaSolid`` for a straight boundary; and an ``Axis`` representation, the centre
+line through the section's centroid as an ``IfcTrimmedCurve`` of an ``IfcCircle``), the cyclide surface as one ``IfcCovering``
 (``ROOFING``) whose ``Surface3D`` representation holds one ``IfcRationalBSplineSurfaceWithKnots``
 per patch (the exact poles, weights and knots of :meth:`PatchSet.nurbs`), every element named
 with its stable name and associated with a material per group, all in one
@@ -76,6 +77,25 @@ def _member_solid(f, profile, axis_point, axis_dir, angle, extrusion):
     return f.createIfcExtrudedAreaSolid(area, place, f.createIfcDirection(d), depth)
 
 
+def _member_axis(f, profile, axis_point, axis_dir, angle, extrusion):
+    """The member's centre line (through the centroid of its section) for an ``Axis``
+    representation: an ``IfcTrimmedCurve`` of the ``IfcCircle`` about the arc's axis, trimmed by
+    the parameters 0 and ``angle`` (radians), or an ``IfcPolyline`` of a straight member."""
+    g = np.asarray(profile, dtype=float).mean(axis=0)
+    if angle == 0.0:
+        pts = [f.createIfcCartesianPoint([float(c) for c in p]) for p in (g, g + np.asarray(extrusion, dtype=float))]
+        return f.createIfcPolyline(pts)
+    C, A = np.asarray(axis_point, dtype=float), _unit(axis_dir)
+    c = C + np.dot(g - C, A) * A
+    radius = float(np.linalg.norm(g - c))
+    place = f.createIfcAxis2Placement3D(f.createIfcCartesianPoint([float(x) for x in c]),
+                                        f.createIfcDirection([float(x) for x in A]),
+                                        f.createIfcDirection([float(x) for x in (g - c) / radius]))
+    circle = f.createIfcCircle(place, radius)
+    return f.createIfcTrimmedCurve(circle, [f.createIfcParameterValue(0.0)], [f.createIfcParameterValue(float(angle))],
+                                   True, "PARAMETER")
+
+
 def _bspline_surface(f, ns):
     nu, nv = ns.weights.shape
     pts = [[f.createIfcCartesianPoint([float(c) for c in ns.points[i, j]]) for j in range(nv)] for i in range(nu)]
@@ -105,6 +125,8 @@ def write_ifc(path, fabrication=None, net=None, name: str = "cyclidic", unit: st
     ctx = api.run("context.add_context", f, context_type="Model")
     body = api.run("context.add_context", f, context_type="Model", context_identifier="Body", target_view="MODEL_VIEW",
                    parent=ctx)
+    axis_ctx = api.run("context.add_context", f, context_type="Model", context_identifier="Axis",
+                       target_view="GRAPH_VIEW", parent=ctx)
     site = api.run("root.create_entity", f, ifc_class="IfcSite", name="site")
     building = api.run("root.create_entity", f, ifc_class="IfcBuilding", name=name)
     storey = api.run("root.create_entity", f, ifc_class="IfcBuildingStorey", name="structure")
@@ -115,11 +137,13 @@ def write_ifc(path, fabrication=None, net=None, name: str = "cyclidic", unit: st
     placement = f.createIfcLocalPlacement(None, origin)
     material = {}
 
-    def element(cls, nm, items, rep_type, group, predefined=None):
+    def element(cls, nm, items, rep_type, group, predefined=None, axis=None):
         el = api.run("root.create_entity", f, ifc_class=cls, name=nm, predefined_type=predefined)
         el.ObjectPlacement = placement
-        rep = f.createIfcShapeRepresentation(body, "Body", rep_type, items)
-        el.Representation = f.createIfcProductDefinitionShape(None, None, [rep])
+        reps = [f.createIfcShapeRepresentation(body, "Body", rep_type, items)]
+        if axis is not None:
+            reps.insert(0, f.createIfcShapeRepresentation(axis_ctx, "Axis", "Curve3D", [axis]))
+        el.Representation = f.createIfcProductDefinitionShape(None, None, reps)
         if group not in material:
             material[group] = (api.run("material.add_material", f, name=mats[group]), [])
         material[group][1].append(el)
@@ -135,9 +159,9 @@ def write_ifc(path, fabrication=None, net=None, name: str = "cyclidic", unit: st
         ms = fabrication.members
         if ms is not None:
             for i, nm in enumerate(ms.names):
-                solid = _member_solid(f, ms.profile[i], ms.axis_point[i], ms.axis_dir[i], float(ms.angle[i]),
-                                      ms.extrusion[i])
-                products.append(element("IfcMember", nm, [solid], "SweptSolid", "members", "MEMBER"))
+                geo = (ms.profile[i], ms.axis_point[i], ms.axis_dir[i], float(ms.angle[i]), ms.extrusion[i])
+                products.append(element("IfcMember", nm, [_member_solid(f, *geo)], "SweptSolid", "members", "MEMBER",
+                                        axis=_member_axis(f, *geo)))
     if net is not None:
         ps = net.patches
         surfaces = [_bspline_surface(f, ps.nurbs(i)) for i in range(len(ps))]

@@ -119,6 +119,24 @@ def test_ifc_members_are_exact_named_solids(surface, tmp_path):
         assert len(verts) == 8 and np.abs(verts - corners).max() < 1e-8, name
         # the faces the core lists (two end planes, four swept segments: planes, cones, cylinders)
         assert kinds == sorted(s["type"] for s in ms.surfaces[i]), (name, kinds)
+        # the Axis representation: the centre line from the section's centroid to the end section's
+        axis = [r for r in members[i].Representation.Representations if r.RepresentationIdentifier == "Axis"]
+        assert len(axis) == 1 and axis[0].RepresentationType == "Curve3D"
+        curve = axis[0].Items[0]
+        g0, g1 = P.mean(axis=0), end.mean(axis=0)
+        if ang != 0.0:
+            assert curve.is_a("IfcTrimmedCurve") and curve.BasisCurve.is_a("IfcCircle")
+            pos = curve.BasisCurve.Position
+            c = np.array(pos.Location.Coordinates)
+            X, Z = np.array(pos.RefDirection.DirectionRatios), np.array(pos.Axis.DirectionRatios)
+            rad = curve.BasisCurve.Radius
+            t0, t1 = curve.Trim1[0].wrappedValue, curve.Trim2[0].wrappedValue
+            point = lambda t: c + rad * (np.cos(t) * X + np.sin(t) * np.cross(Z, X))  # noqa: E731
+            assert np.abs(point(t0) - g0).max() < 1e-9 and np.abs(point(t1) - g1).max() < 1e-9, name
+            assert abs(rad * (t1 - t0) - np.linalg.norm(g0 - (C + np.dot(g0 - C, A) * A)) * ang) < 1e-9
+        else:
+            pts = np.array([p.Coordinates for p in curve.Points])
+            assert curve.is_a("IfcPolyline") and np.abs(pts - [g0, g1]).max() < 1e-9
     if surface == "torus":
         # the core's arcs against the torus: every grid step is 0.5 rad, parallels turn about z
         # (through the origin), meridians about the tangent of the tube's core circle; the IFC
