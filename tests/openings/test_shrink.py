@@ -223,3 +223,49 @@ def test_torus_corner_one_ring():
     b = build_openings(torus_corner3(3), caps="sphere", max_opening=0.6 * before)
     assert b.converged and b.shrink is not None and b.net.mesh.n_faces == s.net.mesh.n_faces
     assert "shrink: refinement 2 (1 rings)" in b.message
+
+
+def _right_angled_ngon(n, k):
+    """A plane ``n``-gon whose sides are circular arcs meeting at right angles (each arc turns by
+    ``(360 - 90 n) / n`` degrees: convex for 3, concave for 5), ``k`` points per side."""
+    turn = np.radians(360.0 - 90.0 * n) / n
+    A = np.stack([np.cos(2 * np.pi * np.arange(n) / n), np.sin(2 * np.pi * np.arange(n) / n)], 1)
+    pts, tangents = [], []
+    for j in range(n):
+        a, b = A[j], A[(j + 1) % n]
+        c = np.linalg.norm(b - a)
+        R = c / (2 * np.sin(abs(turn) / 2))
+        nrm = np.array([-(b - a)[1], (b - a)[0]]) / c
+        O = (a + b) / 2 + np.sign(turn) * np.sqrt(R * R - c * c / 4) * nrm
+        a0 = np.arctan2(*(a - O)[::-1])
+        for i in range(k):
+            t = a0 + turn * i / k
+            pts.append(O + R * np.array([np.cos(t), np.sin(t)]))
+        te = [np.array([-np.sin(x), np.cos(x)]) * np.sign(turn) for x in (a0, a0 + turn)]
+        tangents.append(te)
+    # the arcs meet at right angles (the construction's truth)
+    for j in range(n):
+        assert abs(tangents[j - 1][1] @ tangents[j][0]) < 1e-12
+    return np.array(pts)
+
+
+@pytest.mark.parametrize("n", [3, 5])
+@pytest.mark.parametrize("rings", [1, 2, 3])
+def test_rings_in_right_angled_ngons(n, rings):
+    """Regular right-angled n-gons (the picture of a regular opening on its cap sphere after the
+    stereographic projection): the rings' quads are concyclic (determinant), convex, and the
+    inner loop is an n-gon with 2 edges per side, inside the first."""
+    k = 2 * (rings + 1)
+    W = _right_angled_ngon(n, k)
+    pts, Q, inner, ic = ring_rings(W, np.arange(n) * k, rings)
+    X = np.concatenate([W, pts])
+    assert len(Q) == n * sum(2 * (rings + 1 - i) - 1 for i in range(rings))
+    q = X[Q]
+    h = np.linalg.norm(np.roll(q, -1, axis=1) - q, axis=-1).mean(axis=1)
+    M = np.concatenate([q, (q * q).sum(-1, keepdims=True), np.ones(q.shape[:2] + (1,))], axis=-1)
+    assert (np.abs(np.linalg.det(M)) / h ** 4).max() <= 1e-10
+    d = np.roll(q, -1, axis=1) - q
+    turn = d[..., 0] * np.roll(d, -1, axis=1)[..., 1] - d[..., 1] * np.roll(d, -1, axis=1)[..., 0]
+    assert np.all(turn > 0) or np.all(turn < 0)              # every quad convex, all the same way
+    assert len(inner) == 2 * n and len(ic) == n
+    assert np.linalg.norm(X[inner], axis=1).max() < np.linalg.norm(W, axis=1).min()
