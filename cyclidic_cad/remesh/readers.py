@@ -39,7 +39,7 @@ from .polymesh import PolygonMesh
 __all__ = ["read_mesh", "read_obj_polygons", "read_off", "MESH_SUFFIXES", "EXTRA"]
 
 MESH_SUFFIXES = (".obj", ".off", ".ply", ".stl")
-EXTRA = "pip install 'cyclidic_cad[remesh]'  (meshio and trimesh)"
+EXTRA = "pip install 'cyclidic-cad[remesh]'  (meshio and trimesh)"
 BOM = b"\xef\xbb\xbf"
 
 
