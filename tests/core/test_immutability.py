@@ -361,3 +361,15 @@ def test_isclose_is_geometric_equality_up_to_the_tolerance():
     assert not far.isclose(mesh, tol) and not net.with_mesh(far).isclose(net)
     assert not net.isclose(net.with_frame(Frame(0, 0, (0.3, 0.2, 0.99)))) and not net.isclose(make_net(angle=17.1))
     assert not mesh.isclose(QuadMesh(mesh.vertices, mesh.faces[:, ::-1]))
+
+
+@pytest.mark.parametrize("name", sorted(MAKERS))
+def test_copy_and_deepcopy_give_equal_read_only_values(name):
+    import copy
+    obj = MAKERS[name]()
+    _touch_everything(obj)
+    for c in (copy.copy(obj), copy.deepcopy(obj)):
+        assert type(c) is type(obj) and (c == obj if name in VALUES else True)
+        assert all(not a.flags.writeable for v in vars(c).values() for a in _arrays(v))
+        with pytest.raises(AttributeError, match="is immutable"):
+            setattr(c, "x", 1)
