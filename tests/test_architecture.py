@@ -99,3 +99,24 @@ def test_core_runs_inside_freecadcmd(tmp_path):
                       + "import FreeCAD\nprint('FreeCAD', FreeCAD.Version()[0], FreeCAD.Version()[1])\n")
     r = subprocess.run(["freecadcmd", str(script)], capture_output=True, text=True, timeout=300)
     assert "OK 48" in r.stdout, r.stdout[-3000:] + r.stderr[-2000:]
+
+
+def test_every_core_module_is_under_the_import_linter_contract():
+    """A new core module or subpackage left out of the contract's ``source_modules`` would not be
+    checked by import-linter (the AST check above still covers it, but the contract is the rule
+    users read in pyproject.toml)."""
+    import tomllib
+
+    with open(os.path.join(ROOT, "pyproject.toml"), "rb") as f:
+        cfg = tomllib.load(f)
+    core = next(c for c in cfg["tool"]["importlinter"]["contracts"] if c["type"] == "forbidden")
+    listed = set(core["source_modules"])
+    missing = []
+    for name in sorted(os.listdir(PKG)):
+        stem = name[:-3] if name.endswith(".py") else name
+        if stem.startswith("_") or stem in NOT_CORE:
+            continue
+        if name.endswith(".py") or os.path.isfile(os.path.join(PKG, name, "__init__.py")):
+            if f"cyclidic_cad.{stem}" not in listed:
+                missing.append(f"cyclidic_cad.{stem}")
+    assert not missing, f"add to the core contract in pyproject.toml: {missing}"
