@@ -237,7 +237,6 @@ class CyclidicNetFeature(Proxy):
             measured.append(math.degrees(float(shapes.crease_angles_measured(shell, [ed], 5)[0])))
         obj.CreaseEdgeIndices = idx
         obj.CreaseAnglesMeasured = measured
-        _, _ = net.normal_jumps(3)
         obj.MaxEdgeMismatch = float(net.edge_point_mismatch)
         obj.Status = ""
         surface = closed_solid(shell) if net.mesh.is_closed else shell
