@@ -514,12 +514,7 @@ def shrink_openings(result, openings=None, *, max_opening: float, tol: Tolerance
     net = getattr(result, "net", result)
     if openings is None:
         openings = getattr(result, "openings", None)
-    if isinstance(openings, OpeningSet):
-        ops = list(openings.openings)
-        input_mesh = openings.input_mesh
-    else:
-        ops = list(openings or [])
-        input_mesh = None
+    ops = list(openings.openings) if isinstance(openings, OpeningSet) else list(openings or [])
     if not isinstance(net, CyclidicNet):
         raise CyclidicInputError("shrink_openings needs a net (an OpeningsResult that converged, or a CyclidicNet)",
                                  parameter="result")
@@ -534,13 +529,13 @@ def shrink_openings(result, openings=None, *, max_opening: float, tol: Tolerance
                               "caps='sphere'", vertex=int(o.centres[0]))
     biggest = max((s[0] for s in sizes), default=0.0)
     if not ops or biggest <= max_opening:
-        res = _assemble(net, ops, input_mesh, sizes, caps0, 1, tol, mesh, np.arange(mesh.n_vertices), [], [])
+        res = _assemble(net, ops, sizes, caps0, 1, tol, mesh, np.arange(mesh.n_vertices), [], [])
         return res
     r = max(2, int(np.ceil(biggest / max_opening)))
     last = None
     while r <= max_refinement:
         try:
-            res = _shrink_once(net, ops, input_mesh, sizes, caps0, r, tol)
+            res = _shrink_once(net, ops, sizes, caps0, r, tol)
         except ShrinkError as err:
             if last is None:
                 raise
@@ -558,7 +553,7 @@ def shrink_openings(result, openings=None, *, max_opening: float, tol: Tolerance
                       f"max_opening={max_opening:.3g}", vertex=int(ops[worst].centres[0]))
 
 
-def _shrink_once(net, ops, input_mesh, sizes, caps0, r, tol):
+def _shrink_once(net, ops, sizes, caps0, r, tol):
     fine, vmap, frame = _refine(net, ops, r)
     nxt = _boundary_next(fine)
     V = [fine.vertices]
@@ -590,23 +585,21 @@ def _shrink_once(net, ops, input_mesh, sizes, caps0, r, tol):
                                   "needs fewer rings)", vertex=centre) from None
         X3 = to_sphere(pts)
         drift.append(float(np.abs(np.linalg.norm(X3 - C, axis=1) - rho).max()) if len(X3) else 0.0)
-        L = len(loop)
         gid = np.concatenate([loop, nV + np.arange(len(X3))])
         faces.append(gid[Q])
         ring_faces.append(sum(len(f) for f in faces[:-1]) + np.arange(len(Q)))
         V.append(X3)
         nV += len(X3)
         new_loops.append((gid[inner], gid[inner[ic]]))
-        del L
     mesh = QuadMesh(np.concatenate(V), np.concatenate(faces))
     ring = np.concatenate(ring_faces) if ring_faces else np.zeros(0, dtype=np.int64)
     assert ring.size == 0 or ring.min() >= m0
-    out = _assemble(net, ops, input_mesh, sizes, caps0, r, tol, mesh, vmap, new_loops, drift, frame, ring)
+    out = _assemble(net, ops, sizes, caps0, r, tol, mesh, vmap, new_loops, drift, frame, ring)
     out.opening_ring_faces = ring_faces
     return out
 
 
-def _assemble(net, ops, input_mesh, sizes, caps0, r, tol, mesh, vmap, new_loops, drift, frame=None, ring=None):
+def _assemble(net, ops, sizes, caps0, r, tol, mesh, vmap, new_loops, drift, frame=None, ring=None):
     from .build import closure_residuals, strip_closures
     from .strips import closed_strips
     if frame is None:          # nothing to do: the same net, the same openings
