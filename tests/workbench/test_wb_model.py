@@ -45,6 +45,17 @@ def test_beams_are_planar_solids_one_per_panel_edge(model):
     assert b["all_planar"] and b["min_volume"] > 0
 
 
+@pytest.mark.parametrize("kind", ["panels", "beams"])
+def test_planar_solids_are_the_core_polyhedra(model, kind):
+    """Every FreeCAD panel / beam solid is valid and closed, has exactly the core's corners and
+    lies on the core's face planes (outward normals) to 1e-9 of its size, with the core's volume."""
+    c = model["core_match"][kind]
+    assert c["count"][0] == c["count"][1] > 0
+    assert c["valid"] and c["closed"] and c["faces_matched"]
+    assert c["vertex"] < 1e-9 and c["plane"] < 1e-9 and c["normal"] < 1e-9
+    assert c["volume"] < 1e-9
+
+
 def test_members_follow_the_net_arcs(model):
     m = model["members"]
     assert m["solid_count"] == model["net_edges"] == model["objects"]["Members"]["solids"]

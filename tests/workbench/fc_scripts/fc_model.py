@@ -13,6 +13,51 @@ def planar_faces(shape):
     return all(type(f.Surface).__name__ == "Plane" for f in shape.Faces)
 
 
+def core_match(solids, ps):
+    """How far FreeCAD's planar solids are from the core's :class:`PlanarSolids` ``ps`` (the
+    truth they are built from): per solid, every FreeCAD vertex against the core's corners,
+    every FreeCAD face's plane (corners and outward normal, orientation included) against the
+    plane ``n . x = d`` of the core face with the same corners, both relative to the solid's
+    size, and the volume against the core's closed form.  Also whether every solid is valid and
+    closed."""
+    V = np.asarray(ps.vertices, dtype=float)
+    P = np.asarray(ps.planes, dtype=float)
+    vols = np.asarray(ps.volumes())
+    loops = {frozenset(int(x) for x in lp): j for j, lp in enumerate(ps.faces)}
+    out = {"count": [len(solids), len(V)], "vertex": 0.0, "plane": 0.0, "normal": 0.0, "volume": 0.0,
+           "valid": True, "closed": True, "faces_matched": True}
+    for i, s in enumerate(solids):
+        size = float(np.linalg.norm(V[i].max(axis=0) - V[i].min(axis=0)))
+        out["valid"] &= s.isValid()
+        out["closed"] &= all(sh.isClosed() for sh in s.Shells) and len(s.Shells) == 1
+        fv = np.array([[q.X, q.Y, q.Z] for q in s.Vertexes])
+        d = np.linalg.norm(fv[:, None] - V[i][None], axis=2)
+        out["vertex"] = max(out["vertex"], float(max(d.min(axis=1).max(), d.min(axis=0).max())) / size)
+        n_core = P[i, :, :3] / np.linalg.norm(P[i, :, :3], axis=1, keepdims=True)
+        d_core = P[i, :, 3] / np.linalg.norm(P[i, :, :3], axis=1)
+        used = set()
+        for f in s.Faces:
+            u0, u1, v0, v1 = f.ParameterRange
+            n = f.normalAt(0.5 * (u0 + u1), 0.5 * (v0 + v1))       # outward, orientation included
+            n = np.array([n.x, n.y, n.z])
+            pts = np.array([[q.X, q.Y, q.Z] for q in f.Vertexes])
+            # the core face with the same corners (two faces of a beam's top may share a plane)
+            ids = frozenset(int(np.argmin(np.linalg.norm(V[i] - q, axis=1))) for q in pts)
+            j = loops.get(ids, -1)
+            if j < 0:
+                out["faces_matched"] = False
+                continue
+            off = float(np.abs(pts @ n_core[j] - d_core[j]).max()) / size
+            used.add(j)
+            out["normal"] = max(out["normal"], float(np.linalg.norm(n - n_core[j])))
+            out["plane"] = max(out["plane"], off)
+        if not len(used) == len(s.Faces) == P.shape[1] == len(loops):
+            out["faces_matched"] = False
+            out.setdefault("unmatched", [i, len(used), len(s.Faces), P.shape[1]])
+        out["volume"] = max(out["volume"], abs(s.Volume - vols[i]) / abs(vols[i]))
+    return out
+
+
 def main(p):
     import FreeCAD
     import Part
@@ -69,6 +114,9 @@ def main(p):
     res["panels"]["corner_distance"] = worst
     res["beams"] = {"all_planar": planar_faces(beams.Shape), "solid_count": beams.SolidCount,
                     "min_volume": min(s.Volume for s in beams.Shape.Solids)}
+    from freecad.cyclidic_wb.objects.fabrication import fabrication_model as _fm
+    res["core_match"] = {"panels": core_match(pan.Shape.Solids, _fm(pan, **pan.Proxy.spec(pan)).panels),
+                         "beams": core_match(beams.Shape.Solids, _fm(beams, **beams.Proxy.spec(beams)).beams)}
     tick("panel checks")
     # the fabrication layer's classification of every member face, to compare with FreeCAD's
     from freecad.cyclidic_wb.objects.fabrication import fabrication_model

@@ -23,7 +23,7 @@ import Part
 
 from .base import Proxy, add_property, net_of
 
-__all__ = ["Panels", "Beams", "Members", "fabrication_model", "planar_solid"]
+__all__ = ["Panels", "Beams", "Members", "fabrication_model", "planar_solid", "planar_solids"]
 
 V = FreeCAD.Vector
 
@@ -63,7 +63,11 @@ def fabrication_model(obj, **spec):
 
 
 def planar_solid(loops):
-    """A solid bounded by planar polygons ``loops`` (each ``(n, 3)``, outward), sharing edges."""
+    """A solid bounded by planar polygons ``loops`` (each ``(n, 3)``, outward), sharing edges.
+
+    The general (slow) path, for polyhedra :func:`planar_solids` cannot take: coincident
+    corners are merged, and ``Part.Shell`` (which checks, and sews what does not fit) and
+    ``Part.Solid`` put it together; a negative volume is reversed."""
     edges = {}
 
     def edge(a, b):
@@ -72,7 +76,6 @@ def planar_solid(loops):
             edges[key] = Part.LineSegment(points[key[0]], points[key[1]]).toShape()
         return edges[key]
 
-    # merge coincident vertices so that neighbouring faces share their edges
     points, index = [], {}
     faces = []
     for loop in loops:
@@ -92,12 +95,92 @@ def planar_solid(loops):
     return solid
 
 
-def _planar_compound(ps):
-    solids = [planar_solid(ps.face_loops(i)) for i in range(len(ps))]
-    return Part.makeCompound(solids), solids
+def _topology(loops):
+    """The edges of polygon ``loops`` (lists of vertex indices) and each loop as edge indices.
+
+    Returns ``(edges, wires)``: ``edges`` the sorted vertex pairs ``(a, b)``, ``a < b`` (every
+    edge is built once, running ``a -> b``, and shared by the faces on both sides);
+    ``wires[f]`` loop ``f``'s edges in order, starting with an edge that the loop runs in its
+    own direction ``a -> b``, so that ``Part.Wire`` keeps the loop's orientation."""
+    pairs = sorted({(min(l[i], l[(i + 1) % len(l)]), max(l[i], l[(i + 1) % len(l)]))
+                    for l in loops for i in range(len(l))})
+    eid = {pr: i for i, pr in enumerate(pairs)}
+    wires = []
+    for l in loops:
+        n = len(l)
+        start = next(i for i in range(n) if l[i] < l[(i + 1) % n])
+        r = [l[(start + i) % n] for i in range(n)]
+        wires.append([eid[(min(r[i], r[(i + 1) % n]), max(r[i], r[(i + 1) % n]))] for i in range(n)])
+    return pairs, wires
+
+
+def _solid_faces(verts, planes, edge_ids, wires):
+    """The faces of one polyhedron: ``verts`` its corners as ``[x, y, z]`` lists, ``planes`` its
+    face planes as ``[px, py, pz, nx, ny, nz]`` (a point and the outward normal); each face is
+    that exact plane bounded by a wire of edges shared with the neighbouring faces."""
+    vs = [Part.Vertex(x, y, z) for x, y, z in verts]
+    es = [Part.Edge(vs[a], vs[b]) for a, b in edge_ids]
+    return [Part.Face(Part.Plane(V(q[0], q[1], q[2]), V(q[3], q[4], q[5])), [Part.Wire([es[e] for e in w])])
+            for q, w in zip(planes, wires)]
+
+
+def _plane_frames(planes):
+    """``planes: (k, nf, 4)`` with ``n . x = d`` -> ``(k, nf, 6)``: the plane's point nearest the
+    origin ``d n / |n|^2`` and its normal ``n``."""
+    import numpy as np
+    n, d = planes[..., :3], planes[..., 3:]
+    return np.concatenate([n * (d / np.einsum("...i,...i->...", n, n)[..., None]), n], axis=-1)
+
+
+def planar_solids(ps):
+    """The solids of :class:`~cyclidic_cad.fabrication.PlanarSolids` ``ps`` as ``Part.Solid``.
+
+    All solids of ``ps`` share one topology, so only the first is put together by
+    ``Part.Shell``/``Part.Solid`` (which check it and would sew or re-orient it); if that
+    template is a valid solid made of exactly the faces given, every solid is that template
+    with its faces replaced (``Shape.replaceShape``: no check, no sewing, no orientation
+    search), each face on the core's exact plane with the core's corners, the edges shared
+    by both neighbouring faces.  A solid whose core volume is not positive (inside out or
+    flat), and every solid when the template is not valid, goes through :func:`planar_solid`."""
+    import numpy as np
+    k = len(ps)
+    if k == 0:
+        return []
+    edge_ids, wires = _topology([list(l) for l in ps.faces])
+    verts, planes = ps.vertices.tolist(), _plane_frames(np.asarray(ps.planes, dtype=float)).tolist()
+    vols = np.asarray(ps.volumes())
+    first = template = None
+    for t in np.flatnonzero(vols > 0)[:1]:
+        try:
+            first = _solid_faces(verts[t], planes[t], edge_ids, wires)
+            template = Part.Solid(Part.Shell(first))
+        except Part.OCCError:
+            break
+    if template is None or not (template.isValid() and template.Volume > 0 and len(template.Faces) == len(first)
+                                and all(a.isSame(b) for a, b in zip(template.Faces, first))):
+        return [planar_solid(ps.face_loops(i)) for i in range(k)]
+    out = []
+    for i in range(k):
+        s = None
+        if vols[i] > 0:
+            try:
+                s = template.replaceShape(list(zip(first, _solid_faces(verts[i], planes[i], edge_ids, wires))))
+            except Part.OCCError:  # e.g. two corners of this solid coincide: no edge between them
+                s = None
+        out.append(planar_solid(ps.face_loops(i)) if s is None else s)
+    return out
 
 
 class _FabProxy(Proxy):
+    def volumes(self, model, solids):
+        """The volume of every solid: the core's closed form for planar solids (the FreeCAD
+        solids have exactly its corners; tests compare both), FreeCAD's own otherwise."""
+        ps = self.planar(model)
+        return [s.Volume for s in solids] if ps is None else ps.volumes().tolist()
+
+    def planar(self, model):
+        return None
+
     def execute(self, obj):
         try:
             model = fabrication_model(obj, **self.spec(obj))
@@ -110,7 +193,7 @@ class _FabProxy(Proxy):
         obj.PartNames = [str(n) for n in self.names(model)]
         obj.MaxPlanarity = float(lay.mesh.planarity_residuals().max())
         obj.MaxTorsion = float(lay.torsion().max())
-        obj.MinVolume = float(min((s.Volume for s in solids), default=0.0))
+        obj.MinVolume = float(min(self.volumes(model, solids), default=0.0))
         obj.Status = ""
         obj.Shape = Part.makeCompound(solids)
 
@@ -132,7 +215,10 @@ class Panels(_FabProxy):
                     panel_offset=float(obj.PanelOffset.Value), joint_gap=float(obj.JointGap.Value))
 
     def build(self, obj, model):
-        return _planar_compound(model.panels)[1]
+        return planar_solids(model.panels)
+
+    def planar(self, model):
+        return model.panels
 
     def names(self, model):
         return model.panels.names
@@ -160,7 +246,10 @@ class Beams(_FabProxy):
                     beam_joint=str(obj.BeamJoint))
 
     def build(self, obj, model):
-        return [] if model.beams is None else _planar_compound(model.beams)[1]
+        return [] if model.beams is None else planar_solids(model.beams)
+
+    def planar(self, model):
+        return model.beams
 
     def names(self, model):
         return [] if model.beams is None else model.beams.names
