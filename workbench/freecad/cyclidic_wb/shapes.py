@@ -1,12 +1,14 @@
 """Core objects -> FreeCAD ``Part`` shapes (App side only: no GUI, no OCP).
 
 Every cyclide patch becomes one face on an exact ``Part.BSplineSurface`` (rational, degree 2 in
-both directions, the weights of :meth:`cyclidic_cad.PatchSet.nurbs`).  Every mesh edge becomes
-*one* ``Part.Edge`` on an exact rational quadratic arc, and both neighbouring faces are bounded
-by that same edge, so the shell is connected through shared edges by construction (no sewing):
-both sides see the identical arc.  ``Part.Face(surface, wire)`` leaves the p-curves of a
-non-planar surface to be computed; ``Shape.fix`` (ShapeFix) adds them and sets the
-same-parameter flags without replacing the shared edges.
+both directions, the weights of :meth:`cyclidic_cad.PatchSet.nurbs`).  :func:`net_shell` makes
+each patch the face of its whole surface (whose sides are the exact rational quadratic arcs of
+the mesh edges, with exact p-curves) and sews them: both neighbours of an edge then share one
+``Part.Edge``.  :func:`shared_edge_shell` is the construction by shared edges (one ``Part.Edge``
+per mesh edge bounding both faces, no sewing); ``Part.Face(surface, wire)`` leaves the p-curves
+of a non-planar surface to be computed, and ``Shape.fix`` (ShapeFix) adds them by projection and
+sets the same-parameter flags without replacing the shared edges: exact but about 4x slower, it
+is the fallback where sewing does not give the mesh's topology.
 """
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ import numpy as np
 import FreeCAD
 import Part
 
-__all__ = ["vec", "bspline_surface", "bspline_curve", "side_curves", "net_shell", "mesh_shell",
+__all__ = ["vec", "bspline_surface", "bspline_curve", "side_curves", "net_shell", "shared_edge_shell", "mesh_shell",
            "edge_vertex_pairs", "face_normal_angles", "crease_angles_measured"]
 
 #: working precision handed to ShapeFix (FreeCAD's model unit is the mm)
@@ -66,11 +68,67 @@ def net_shell(net, fix: bool = True):
 
     Returns ``(shell, faces, edges)``: ``faces[f]`` the face of patch ``f``, ``edges[e]`` the
     ``Part.Edge`` of mesh edge ``e`` (its curve runs from ``mesh.edges[e, 0]`` to
-    ``mesh.edges[e, 1]``), both as they sit in the shell.
+    ``mesh.edges[e, 1]``, or the other way where the shell's edge does), both as they sit in
+    the shell.
+
+    Every patch is first the face of its whole B-spline surface (its four sides are the
+    surface's boundary iso-curves with exact p-curves, nothing to compute), and the faces are
+    sewn (``Shape.sewShape``, at :data:`SEW_TOLERANCE` of the mesh's size, far below any
+    edge) into one shell whose neighbouring faces share their edges.  If the sewn shell does
+    not have exactly one edge per mesh edge and one face per patch, or is not valid, the
+    shell is built the exact slow way (:func:`shared_edge_shell` and ``Shape.fix``, which
+    computes the p-curves by projection); ``fix=False`` returns that shell unfixed.
     """
     mesh = net.mesh
     ps = net.patches
     nurbs = [ps.nurbs(i) for i in range(len(ps))]
+    shell = faces = None
+    if fix:
+        shell, faces = _sewn_shell(nurbs, mesh)
+    if shell is None:
+        shell = shared_edge_shell(mesh, nurbs)
+        if fix:
+            shell.fix(FIX_PRECISION, FIX_PRECISION, FIX_MAX_TOLERANCE)
+        faces = list(shell.Faces)
+    return shell, faces, _match_edges(shell, mesh)
+
+
+#: sewing tolerance of :func:`net_shell`, relative to the mesh's size (``mesh.scale``)
+SEW_TOLERANCE = 1e-7
+
+
+def _sewn_shell(nurbs, mesh):
+    """``(shell, faces)`` sewn from the patches' whole-surface faces, ``faces[f]`` that of patch
+    ``f``; ``(None, None)`` if the sewing did not give the mesh's topology."""
+    from scipy.spatial import cKDTree
+    natural = [bspline_surface(ns).toShape() for ns in nurbs]
+    shape = Part.makeCompound(natural)
+    shape.sewShape(SEW_TOLERANCE * max(float(mesh.scale), 1.0))
+    shells = shape.Shells
+    if len(shells) != 1:
+        return None, None
+    shell = shells[0]
+    sewn = shell.Faces
+    if len(sewn) != mesh.n_faces or len(shell.Edges) != mesh.n_edges:
+        return None, None
+    # which sewn face is which patch: the points at the middle of their parameter ranges
+    def mids(fs):
+        out = []
+        for f in fs:
+            u0, u1, v0, v1 = f.ParameterRange
+            p = f.valueAt(0.5 * (u0 + u1), 0.5 * (v0 + v1))
+            out.append((p.x, p.y, p.z))
+        return np.array(out)
+    dist, idx = cKDTree(mids(sewn)).query(mids(natural))
+    if len(set(idx.tolist())) != len(natural) or dist.max() > SEW_TOLERANCE * max(float(mesh.scale), 1.0):
+        return None, None
+    return shell, [sewn[i] for i in idx]
+
+
+def shared_edge_shell(mesh, nurbs):
+    """The patches ``nurbs`` as one unfixed ``Part.Shell``: one ``Part.Edge`` per mesh edge
+    (the exact rational arc) used by both neighbouring faces, each face its B-spline surface
+    bounded by a wire of those edges (no p-curves yet: ``Shape.fix`` adds them)."""
     ef, es = mesh.edge_faces, mesh.edge_sides
     edges = []
     for e in range(mesh.n_edges):
@@ -85,10 +143,7 @@ def net_shell(net, fix: bool = True):
     for f in range(mesh.n_faces):
         wire = Part.Wire([edges[e] for e in mesh.face_edges[f]])
         faces.append(Part.Face(bspline_surface(nurbs[f]), wire))
-    shell = Part.Shell(faces)
-    if fix:
-        shell.fix(FIX_PRECISION, FIX_PRECISION, FIX_MAX_TOLERANCE)
-    return shell, list(shell.Faces), _match_edges(shell, mesh)
+    return Part.Shell(faces)
 
 
 def mesh_shell(mesh):
@@ -102,20 +157,18 @@ def mesh_shell(mesh):
 def edge_vertex_pairs(shape, vertices, tol: float):
     """For each edge of ``shape``: the mesh vertex indices ``(a, b)`` (a < b) of its ends, or
     ``None`` where an end is farther than ``tol`` from every vertex.  ``vertices: (n, 3)``."""
+    from scipy.spatial import cKDTree
     V = np.asarray(vertices, dtype=float)
-    out = []
+    ends = []
     for ed in shape.Edges:
-        ends = [ed.Vertexes[0].Point, ed.Vertexes[-1].Point]
-        ids = []
-        for p in ends:
-            d = np.linalg.norm(V - np.array([p.x, p.y, p.z]), axis=1)
-            i = int(np.argmin(d))
-            ids.append(i if d[i] <= tol else None)
-        if None in ids or ids[0] == ids[1]:
-            out.append(None)
-        else:
-            out.append((min(ids), max(ids)))
-    return out
+        vs = ed.Vertexes
+        ends.append((vs[0].X, vs[0].Y, vs[0].Z, vs[-1].X, vs[-1].Y, vs[-1].Z))
+    if not ends:
+        return []
+    d, i = cKDTree(V).query(np.array(ends, dtype=float).reshape(-1, 3))
+    ok = (d <= tol).reshape(-1, 2)
+    i = i.reshape(-1, 2)
+    return [(int(min(a, b)), int(max(a, b))) if g.all() and a != b else None for (a, b), g in zip(i.tolist(), ok)]
 
 
 def _match_edges(shell, mesh):

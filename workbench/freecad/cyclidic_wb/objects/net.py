@@ -351,11 +351,10 @@ def _grid_vertices(mesh):
 
 def closed_solid(shell):
     """The solid bounded by the closed shell of a net closed in both directions, oriented so
-    that its volume is positive (the shell is returned if FreeCAD finds it not closed)."""
+    that its volume is positive (the shell is returned if FreeCAD finds it not closed):
+    ``Part.Solid`` orients a closed solid itself (``BRepLib::OrientClosedSolid``), so its
+    volume is not computed here (tests check it)."""
     import Part
     if not shell.isClosed():
         return shell
-    solid = Part.Solid(shell)
-    if solid.Volume < 0:
-        solid = Part.Solid(shell.reversed())
-    return solid
+    return Part.Solid(shell)
