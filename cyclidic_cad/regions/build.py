@@ -103,6 +103,13 @@ class RegionsResult:
         """Seam edge indices (into ``split.edges``) whose two sides do not meet."""
         return np.nonzero(~self.shared)[0]
 
+    def as_net(self, tol: Tolerance | None = None) -> CyclidicNet:
+        """The regions as one :class:`~cyclidic_cad.CyclidicNet` on the whole mesh, the seams as
+        creases (:func:`cyclidic_cad.regions.combined.combined_net`); a clear error naming the
+        seam edges that are not shared, with their gaps, when the regions do not meet."""
+        from .combined import combined_net
+        return combined_net(self, tol)
+
     def seam_edge_pairs(self) -> list:
         """``[(a, b), ...]``: the vertices of every seam edge (lower first)."""
         return [self.split.vertex_pair(k) for k in range(len(self.split.edges))]
