@@ -261,9 +261,6 @@ def cmd_templates(args, out):
 
 def cmd_build(args, out):
     from .pipeline import BuildOptions, build, load, parse_formats, parse_panels
-    if args.seams is not None:
-        from .regions import run_build
-        return run_build(args, out, designs_tol())
     for name in ("panel_thickness", "beam_height", "beam_width"):
         v = getattr(args, name)
         if v is not None and not (math.isfinite(v) and v > 0):  # None: derived from the model
@@ -291,6 +288,9 @@ def cmd_build(args, out):
                         beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step,
                         check_clashes=args.check_clashes, preview=args.preview, jobs=args.jobs,
                         full_check=args.full_check)
+    if args.seams is not None:   # regions (docs/regions.md): fabricated as one net when every seam is shared
+        from .regions import run_build
+        return run_build(args, out, designs_tol(), opts)
     src = load(args.source, dict(args.sets), remesh=_remesh_options(args), openings=_openings_option(args),
                caps=args.caps, shrink_openings=_shrink_option(args))
     rep = build(src, opts)

@@ -52,6 +52,7 @@ class Source:
     timings: dict = field(default_factory=dict)
     remesh: object = None          # cyclidic_cad.remesh.RemeshResult when the input was remeshed
     openings: object = None        # cyclidic_cad.openings.OpeningsResult with --openings (issue 11)
+    regions: object = None         # cyclidic_cad.regions.RegionsResult with --seams: STEP groups per region
 
 
 class SourceError(CyclidicInputError):
@@ -576,7 +577,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         report["step_valid"] = None
         if needs_occ:
             model, solid_check = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs,
-                                            opts.full_check)
+                                            opts.full_check, src.regions)
             if "step" in fmts:
                 from ..occ import export_step
                 with T("step"), status("writing STEP", progress_stream):
@@ -787,13 +788,18 @@ def _staging(out_dir: str, name: str):
         raise
 
 
-def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, full_check: bool = False):
+def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, full_check: bool = False,
+               regions=None):
     from ..occ import Group, Model, build_shell
     with T("shell"), status("building faces", stream):
         shell = build_shell(net)
     report["surface_valid"] = bool(shell.is_valid())
     report["crease_angles_occ_rad"] = [float(c.angle) for c in shell.crease_edges]
     groups = list(shell.groups())
+    if regions is not None:  # issue 11 item 5: the surface as groups per region and the seams
+        from ..occ.regions import regions_groups
+        with T("shell"):
+            groups = regions_groups(regions, report)
     if capping is not None:  # issue 11: cap faces sharing the openings' loop edges, group "caps"
         from ..occ.caps import cap_shell
         with T("caps"), status("capping the openings", stream):

@@ -5,8 +5,11 @@
 them, and the gaps are reported), builds one net per region, the OCCT shell
 (:mod:`cyclidic_cad.occ.regions`) and writes ``NAME.step`` (groups ``region 0``, ...,
 ``seams``, ``seam gaps``) and ``NAME.report.json`` (entry ``regions``: per seam edge its gap,
-tangent residual, shared flag and crease angle).  Only the surface is built: panels, beams and
-the other formats are not made per region (the build says so).
+tangent residual, shared flag and crease angle).  When every seam is shared the regions are one
+net with the seams as creases (:meth:`~cyclidic_cad.regions.RegionsResult.as_net`), and ``build``
+runs the normal fabrication on it (panels, beams, members, nodes, clash check, every format),
+the surface's STEP groups per region; otherwise only the surface is built and ``not_built`` and
+``not_built_reason`` say why.
 """
 from __future__ import annotations
 
@@ -106,16 +109,79 @@ def run_check(args, out, tol):
     return 0
 
 
-def run_build(args, out, tol):
+def _combined(res, tol):
+    """``(net, None)`` when the regions are one net (every seam shared, the frame closes round
+    every corner), else ``(None, why)``."""
+    from ..errors import CyclidicInputError as _E
+    from ..regions import RegionsNotSharedError
+    try:
+        return res.as_net(tol), None
+    except RegionsNotSharedError as err:
+        return None, str(err)
+    except _E as err:                           # e.g. the frame does not close round a corner
+        return None, f"the regions are not one net: {err}"
+
+
+def run_build(args, out, tol, opts=None):
+    """``build --seams``: when every seam is shared the regions are one net with the seams as
+    creases (:meth:`RegionsResult.as_net`), fabricated by the normal build (``opts``: its
+    :class:`~cyclidic_cad.cli.pipeline.BuildOptions`) with the surface's STEP groups per region;
+    otherwise the surface STEP of the regions and the report, ``not_built`` saying why."""
+    t0 = time.perf_counter()
+    if opts is not None and opts.fair:
+        raise CyclidicInputError("--fair with --seams: the regions' frames are fixed by the seams", parameter="fair")
+    src, res, dt = _regions(args, tol)
+    unit = src.spec.unit if src.spec.unit in ("m", "mm") else "m"
+    if args.unit is not None and args.unit != unit:
+        raise CyclidicInputError(f"--unit {args.unit} with --seams: the regions are built in the input's unit ({unit}); "
+                                 "scale the mesh instead", parameter="unit")
+    net, why = _combined(res, tol)
+    if net is not None and opts is not None:
+        return _fabricated(args, out, src, res, net, dt, opts, t0)
+    return _surface_only(args, out, src, res, dt, t0, unit, why)
+
+
+def _fabricated(args, out, src, res, net, dt, opts, t0):
+    from dataclasses import replace
+
+    from ..mesh_io import NetSpec
+    from .pipeline import Source, build
+    name = args.name or os.path.splitext(os.path.basename(args.source))[0]
+    spec = NetSpec(net.mesh, net.frame, list(net.creases), unit=src.spec.unit, name=name)
+    fsrc = Source(spec, src.kind, src.path, regions=res, timings={**src.timings, "regions": dt})
+    fsrc.notes["regions"] = {**res.report(), "as_net": {
+        "creases": [{"edges": [list(e) for e in c.edges], "angle_deg": math.degrees(c.angle)} for c in net.creases],
+        "closure_error": float(net.closure_error)}}
+    from ..fabrication import FabricationError, PanelLayoutError
+    try:
+        rep = build(fsrc, replace(opts, name=name))
+    except (FabricationError, PanelLayoutError) as err:   # nothing written (build cleans up): the surface, and why
+        unit = src.spec.unit if src.spec.unit in ("m", "mm") else "m"
+        return _surface_only(args, out, src, res, dt, t0, unit,
+                             f"the regions are one net ({len(net.creases)} seam creases), but its fabrication failed: "
+                             f"{err}", net)
+    if not args.quiet:
+        _print(res, out)
+        out.write(f"{name}: {res.split.n_regions} regions as one net, {rep['patches']} patches, {len(net.creases)} seam "
+                  f"creases ({rep['crease_edges']} crease edges), {rep['panels']} panels, {rep['beams']} beams, "
+                  f"{rep['members']} members, {rep['nodes']} nodes\n")
+        out.write(f"  panel planarity {rep['max_panel_planarity']:.3g}, node torsion {rep['max_node_torsion_rad']:.3g} rad, "
+                  f"shell valid {rep.get('shell_valid')}, step_valid {rep.get('step_valid')}\n")
+        if "clashes" in rep:
+            out.write(f"  clashes: {rep['clashes']['overlapping_pairs']} overlapping pairs\n")
+        out.write(f"  wrote {', '.join(os.path.join(rep['out_dir'], f) for f in rep['files'])} in "
+                  f"{time.perf_counter() - t0:.2f} s\n")
+    ok = rep.get("shell_valid") and rep.get("step_valid") is not False and not rep.get("invalid_solids")
+    return 0 if ok else 1
+
+
+def _surface_only(args, out, src, res, dt, t0, unit, why, net=None):
     from ..atomic import atomic_write_text
     from ..occ import Model, export_step, read_step
     from ..occ.regions import build_regions_shell
-    t0 = time.perf_counter()
-    src, res, dt = _regions(args, tol)
     name = args.name or os.path.splitext(os.path.basename(args.source))[0]
     os.makedirs(args.out, exist_ok=True)
     shape = build_regions_shell(res)
-    unit = src.spec.unit if src.spec.unit in ("m", "mm") else "m"
     step = os.path.join(args.out, f"{name}.step")
     export_step(step, Model(name, shape.groups()), unit=unit)
     back = read_step(step, unit=unit)
@@ -125,6 +191,8 @@ def run_build(args, out, tol):
            "seam_gap_edges": len(shape.gap_edges),
            "seam_angles_deg_occ": [math.degrees(s.angle) for s in shape.seam_edges],
            "step_groups": sorted(back.groups), "not_built": skipped + ["panels", "beams", "members"],
+           "not_built_reason": why,
+           **({} if net is None else {"as_net": {"creases": len(net.creases), "closure_error": float(net.closure_error)}}),
            "timings_s": {"regions": dt, "total": time.perf_counter() - t0}}
     atomic_write_text(os.path.join(args.out, f"{name}.report.json"), json.dumps(rep, indent=1, allow_nan=False) + "\n")
     if not args.quiet:
@@ -132,8 +200,8 @@ def run_build(args, out, tol):
         out.write(f"{name}: {res.split.n_regions} regions, {sum(len(r.faces) for r in res.split.regions)} patches, "
                   f"{len(shape.seam_edges)} shared seam edges (C0), {len(shape.gap_edges)} seam edges with a gap; "
                   f"shell valid {rep['shell_valid']}\n")
-        out.write("  with --seams only the surface is built (panels, beams, members and the formats "
-                  f"{','.join(skipped) or '-'} are not made per region)\n")
+        out.write(f"  only the surface is built (panels, beams, members and the formats {','.join(skipped) or '-'} are "
+                  f"not made): {why}\n")
         rpath = os.path.join(args.out, name + ".report.json")
         out.write(f"  wrote {step}, {rpath} in {rep['timings_s']['total']:.2f} s\n")
     return 0 if rep["shell_valid"] else 1

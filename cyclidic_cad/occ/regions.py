@@ -37,7 +37,7 @@ from ..regions import combined_patches
 from .faces import arc_curves, patch_surfaces, side_pcurve
 from .shells import _RHO_IS_ONE, model_tolerance
 
-__all__ = ["RegionsShape", "SeamEdge", "GapEdge", "build_regions_shell"]
+__all__ = ["RegionsShape", "SeamEdge", "GapEdge", "build_regions_shell", "regions_groups"]
 
 
 class SeamEdge(NamedTuple):
@@ -261,3 +261,16 @@ def build_regions_shell(result, tolerance: float | None = None, continuity: bool
         shell.Closed(bool(npieces == 1 and mesh.is_closed and not split_edge.any()))
         shells.append(shell)
     return RegionsShape(result, shells, faces, edges, primary, tol)
+
+
+def regions_groups(result, report: dict | None = None) -> list:
+    """The STEP groups of :meth:`RegionsShape.groups` for ``result``; with ``report`` (a build
+    report) also records ``shell_valid``, ``shells``, ``seam_edges_shared``, ``seam_gap_edges`` and
+    the crease angles measured on the OCCT faces (``seam_angles_deg_occ``).  ``cyclidic-cad build
+    --seams`` uses it for the surface of the fabricated build."""
+    shape = build_regions_shell(result)
+    if report is not None:
+        report.update({"shell_valid": bool(shape.is_valid()), "shells": len(shape.shells),
+                       "seam_edges_shared": len(shape.seam_edges), "seam_gap_edges": len(shape.gap_edges),
+                       "seam_angles_deg_occ": [float(np.degrees(e.angle)) for e in shape.seam_edges]})
+    return shape.groups()

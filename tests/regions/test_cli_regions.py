@@ -46,7 +46,11 @@ def test_build_with_seam_matching(band_obj):
     assert r["max_residual"] <= 1e-10 and r["optimize"]["max_circularity"] <= 1e-10
     assert rep["shell_valid"] and rep["shells"] == 1 and rep["seam_edges_shared"] == 6
     assert rep["step_groups"] == ["region 0", "region 1", "seams"]
+    # one net (the matched seam keeps a crease), but two panels across a strip closed round the band
+    # do not close up: the surface is built, and the report says why
     assert "only the surface is built" in so
+    assert rep["as_net"]["creases"] == 1 and rep["as_net"]["closure_error"] <= 1e-10
+    assert "its fabrication failed: strip 1" in rep["not_built_reason"] and "closes on itself" in rep["not_built_reason"]
 
 
 def test_build_without_matching_reports_the_gaps(band_obj):
@@ -99,3 +103,4 @@ def test_build_the_dome_from_a_json_seam_file(tmp_path):
     assert rep["regions"]["max_residual"] <= 1e-10 and rep["shell_valid"]
     assert np.allclose(np.abs(rep["seam_angles_deg_occ"]), 90, atol=1e-6)
     assert rep["step_groups"] == [f"region {r}" for r in range(5)] + ["seams"]
+    assert "its fabrication failed: strip 8" in rep["not_built_reason"]
