@@ -99,7 +99,9 @@ class CyclidicNet(Immutable):
     ----------
     mesh:
         A circular quad mesh (checked: every face circular to ``tol.circularity``, no degenerate
-        edge, interior vertices of valence 4, consistent orientation).
+        edge, interior vertices of valence 4, consistent orientation).  An irregular interior
+        vertex that a crease touches is a corner of the creases (where the seams of
+        :mod:`cyclidic_cad.regions` meet): it is accepted, and the frame closure check decides.
     frame:
         The one :class:`~cyclidic_cad.frames.Frame` (normal + tangent at a vertex of a face).
     creases:
