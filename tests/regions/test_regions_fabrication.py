@@ -173,7 +173,7 @@ def test_cli_build_seams_fabricates_the_saddle(saddle_files):
     from cyclidic_cad.occ import read_step
     d = saddle_files
     status, so, se = run("build", d / "saddle.obj", "--seams", d / "seams.json", "--panels", "2", "--no-members",
-                         "--check-clashes", "--format", "step,csv", "--out", d / "fab")
+                         "--nodes", "net", "--check-clashes", "--format", "step,csv,obj", "--out", d / "fab")
     assert status == 0, se
     rep = json.loads((d / "fab" / "saddle.report.json").read_text())
     assert rep["panels"] == 180 and rep["beams"] > 0 and rep["max_panel_planarity"] <= 1e-9
@@ -183,8 +183,9 @@ def test_cli_build_seams_fabricates_the_saddle(saddle_files):
     assert np.allclose(np.abs(rep["seam_angles_deg_occ"]), 90, atol=1e-6)
     assert rep["regions"]["as_net"]["closure_error"] <= 1e-10
     assert sorted(read_step(str(d / "fab" / "saddle.step")).groups) == \
-        ["beams", "panels", "region 0", "region 1", "region 2", "seams"]
-    assert (d / "fab" / "saddle.csv").is_file()
+        ["beams", "nodes", "panels", "region 0", "region 1", "region 2", "seams"]
+    assert rep["nodes"] == saddle_rays()[0].n_vertices                  # one node per net vertex
+    assert all((d / "fab" / f"saddle.{e}").is_file() for e in ("csv", "obj", "lines.json"))
     assert "3 regions as one net" in so and "0 overlapping pairs" in so
 
 
