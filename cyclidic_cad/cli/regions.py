@@ -105,6 +105,9 @@ def _print(res, out):
 def run_check(args, out, tol):
     _, res, dt = _regions(args, tol)
     _print(res, out)
+    net, why = _combined(res, tol)
+    out.write(f"  one net: {len(net.creases)} seam creases, frame closure {net.closure_error:.2g}\n" if net is not None
+              else f"  not one net: {why}\n")
     out.write(f"regions ok ({dt:.2f} s)\n")
     return 0
 

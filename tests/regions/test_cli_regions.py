@@ -73,7 +73,7 @@ def test_check_with_a_json_seam_file(band_obj):
     js.write_text(json.dumps({"seams": [[0, 1, 2, 3], [24, 25, 26, 27]], "angles_deg": [0, 0]}))
     status, so, se = run("check", path, "--seams", js)
     assert status == 0, se
-    assert "6 seam edges shared" in so and "regions ok" in so
+    assert "6 seam edges shared" in so and "regions ok" in so and "one net: 1 seam creases" in so
 
 
 @pytest.mark.parametrize("seams, text", [("0,1,2,7", "not joined by a mesh edge"),
