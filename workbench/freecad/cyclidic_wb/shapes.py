@@ -147,10 +147,36 @@ def shared_edge_shell(mesh, nurbs):
 
 
 def mesh_shell(mesh):
-    """A circular (hence planar-quad) mesh as a shell of planar faces with shared straight edges."""
-    V = [vec(p) for p in mesh.vertices]
-    edges = [Part.LineSegment(V[a], V[b]).toShape() for a, b in mesh.edges]
-    faces = [Part.Face(Part.Wire([edges[e] for e in fe])) for fe in mesh.face_edges]
+    """A circular (hence planar-quad) mesh as a shell of planar faces with shared straight edges.
+
+    One ``Part.Vertex`` per mesh vertex and one ``Part.Edge`` per mesh edge, shared by the
+    faces on both sides; each face's wire starts on an edge it runs in the edge's own direction
+    (so the wire keeps the face's corner order) and bounds the plane through the quad's centroid
+    normal to its diagonals' cross product (``Part.Face(Part.Plane, [wire])``: no plane search,
+    no orientation search).  A quad whose corners are farther than a tenth of OCCT's confusion
+    tolerance from that plane gets ``Part.Face(wire)`` instead (the plane OCCT fits)."""
+    X = np.asarray(mesh.vertices, dtype=float)
+    F = np.asarray(mesh.faces)
+    E = np.asarray(mesh.edges)
+    Q = X[F]                                                        # (m, 4, 3)
+    nrm = np.cross(Q[:, 2] - Q[:, 0], Q[:, 3] - Q[:, 1])
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    cen = Q.mean(axis=1)
+    off = np.abs(np.einsum("mvi,mi->mv", Q - cen[:, None], nrm)).max(axis=1)
+    flat = (off <= 0.1 * Part.Precision.confusion()).tolist()
+    vs = [Part.Vertex(x, y, z) for x, y, z in X.tolist()]
+    es = [Part.Edge(vs[a], vs[b]) for a, b in E.tolist()]
+    lo = E[:, 0]
+    faces = []
+    for f, (loop, fe) in enumerate(zip(F.tolist(), mesh.face_edges.tolist())):
+        n = len(loop)
+        start = next((i for i in range(n) if lo[fe[i]] == loop[i]), 0)
+        wire = Part.Wire([es[fe[(start + i) % n]] for i in range(n)])
+        if flat[f]:
+            c, m = cen[f], nrm[f]
+            faces.append(Part.Face(Part.Plane(vec(c), vec(m)), [wire]))
+        else:
+            faces.append(Part.Face(wire))
     return Part.Shell(faces)
 
 

@@ -55,11 +55,12 @@ def _common(obj):
     add_property(obj, "App::PropertyString", "Status", "Result", "Last error, empty when fine", "", mode=1)
 
 
-def fabrication_model(obj, **spec):
-    """The :class:`cyclidic_cad.fabrication.FabricationModel` of ``obj``'s net with ``spec``."""
+def fabrication_model(obj, net=None, **spec):
+    """The :class:`cyclidic_cad.fabrication.FabricationModel` of ``obj``'s net (or of the
+    :class:`~cyclidic_cad.CyclidicNet` ``net``) with ``spec``."""
     from cyclidic_cad.fabrication import FabricationSpec, fabricate
     counts = (max(1, int(obj.CountU)), max(1, int(obj.CountV)))
-    return fabricate(net_of(obj.Net), FabricationSpec(counts=counts, **spec))
+    return fabricate(net_of(obj.Net) if net is None else net, FabricationSpec(counts=counts, **spec))
 
 
 def planar_solid(loops):
@@ -183,7 +184,15 @@ class _FabProxy(Proxy):
 
     def execute(self, obj):
         try:
-            model = fabrication_model(obj, **self.spec(obj))
+            net, spec = net_of(obj.Net), self.spec(obj)
+            # what the solids depend on (the net is an immutable value: == compares its mesh,
+            # frame, creases and tolerance); unchanged (e.g. only the net's Thickness or a
+            # display property changed), the shape and results are kept as they are
+            key = (net, int(obj.CountU), int(obj.CountV), tuple(sorted(spec.items())))
+            if getattr(self, "_built", None) == key and not obj.Shape.isNull() and not obj.Status:
+                return
+            self._built = None
+            model = fabrication_model(obj, net, **spec)
             solids = self.build(obj, model)
         except Exception as exc:  # noqa: BLE001 - shown on the object, re-raised for FreeCAD
             self.report_error(obj, exc)
@@ -196,6 +205,7 @@ class _FabProxy(Proxy):
         obj.MinVolume = float(min(self.volumes(model, solids), default=0.0))
         obj.Status = ""
         obj.Shape = Part.makeCompound(solids)
+        self._built = key
 
 
 class Panels(_FabProxy):
