@@ -91,9 +91,11 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         writer = STEPCAFControl_Writer(XSControl_WorkSession(), False)
         writer.SetColorMode(True)
         writer.SetNameMode(True)
-        # OCCT's own layer pass writes the PRESENTATION_LAYER_ASSIGNMENTs (it looks every part up,
-        # quadratic in parts, but adding them from Python costs ~2-10 ms per item: OCP's handle
-        # conversion to Standard_Transient; measured in bench/bench_step.py)
+        # OCCT's own layer pass writes the PRESENTATION_LAYER_ASSIGNMENTs.  It is quadratic in
+        # parts (OCCT 7.9 writeLayers checks every layered part against every transferred label
+        # with TDF_Label.IsDescendant): 0.8 ms CPU per solid at 16,000 panels, ~0 at 4,000.
+        # Building the same entities from Python costs more: StepVisual_LayeredItem.SetValue
+        # (StepData_SelectType) takes 1.2 ms per item through OCP (measured, issue 17)
         writer.SetLayerMode(True)
         if not writer.Transfer(doc, STEPControl_AsIs):
             raise RuntimeError(f"OCCT could not translate the model for {path}")
