@@ -149,4 +149,6 @@ def start_check_solids(items, jobs: int = 1, full: bool = False, shapes: dict | 
     pool = mp.get_context("fork").Pool(jobs - 1)
     meta = {"checked": checked, "total": int(sum(len(o) for _, o, _ in items)), "full": bool(full),
             "jobs": int(jobs), "background": True}
-    return PendingCheck(pool=pool, pending=pool.map_async(_check_chunk, tasks, chunksize=1), picks=picks, meta=meta)
+    pending = pool.map_async(_check_chunk, tasks, chunksize=1)
+    pool.close()  # the workers exit when the check is done, not when the build collects it
+    return PendingCheck(pool=pool, pending=pending, picks=picks, meta=meta)

@@ -31,11 +31,11 @@ def test_background_check_is_the_serial_check(fab, full, monkeypatch):  # noqa: 
 def test_background_check_can_be_stopped(fab, monkeypatch):  # noqa: F811
     monkeypatch.setattr(P, "MIN_PARALLEL", 1)
     pending = P.start_check_solids([("panels", fab.panels, S.planar_solid)], jobs=2, full=True)
-    pool = pending._pool
+    workers = list(pending._pool._pool)  # the worker processes (multiprocessing.Pool's own list)
+    assert workers
     pending.kill()
     assert pending._pool is None and not P._WORK
-    with pytest.raises(ValueError):  # a terminated pool takes no more work
-        pool.map(len, [[1]])
+    assert not any(w.is_alive() for w in workers)
 
 
 #: the presentation entities of OCCT's colour pass, which it orders by pointer-keyed maps: their
