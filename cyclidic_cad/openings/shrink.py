@@ -398,12 +398,14 @@ def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60
         X, res = _project(X, quads, np.arange(L, len(X)), tol, max_iter)
         if not res <= 1e3 * tol:
             raise ValueError(f"the rings' quads did not become concyclic (residual {res:.2e})")
+    if len(quads):                         # every quad convex, all turning the same way
         q = X[quads]
         d = np.roll(q, -1, axis=1) - q
         turn = d[..., 0] * np.roll(d, -1, axis=1)[..., 1] - d[..., 1] * np.roll(d, -1, axis=1)[..., 0]
-        turn /= np.linalg.norm(d, axis=-1) * np.linalg.norm(np.roll(d, -1, axis=1), axis=-1)
-        sign = np.sign(np.median(turn))
-        bad = np.nonzero(np.any(sign * turn <= 1e-3, axis=1))[0]
+        with np.errstate(divide="ignore", invalid="ignore"):     # a collapsed side gives nan: bad too
+            turn /= np.linalg.norm(d, axis=-1) * np.linalg.norm(np.roll(d, -1, axis=1), axis=-1)
+        sign = np.sign(np.nanmedian(turn))
+        bad = np.nonzero(np.any(~(sign * turn > 1e-3), axis=1))[0]
         if bad.size:
             raise ValueError(f"{bad.size} of the {len(quads)} ring quads fold or collapse (the first in ring "
                              f"{_ring_of(quads, bad[0], L, corners, rings)})")

@@ -269,3 +269,13 @@ def test_rings_in_right_angled_ngons(n, rings):
     assert np.all(turn > 0) or np.all(turn < 0)              # every quad convex, all the same way
     assert len(inner) == 2 * n and len(ic) == n
     assert np.linalg.norm(X[inner], axis=1).max() < np.linalg.norm(W, axis=1).min()
+
+
+def test_collapsed_ring_quads_are_refused():
+    """A loop whose side doubles back makes ring quads with coinciding corners: refused as a fold
+    (the sine test of a zero-length side is not a number, and counts as bad)."""
+    W = np.array([[0, 0], [1, 0], [2, 0], [3, 0], [4, 0], [4, 1], [4, 2], [4, 3], [4, 4], [3, 4], [2, 4], [1, 4],
+                  [0, 4], [0, 3], [0, 2], [0, 1]], float)
+    W[5:8] = W[5]                                        # three points of one side on top of each other
+    with pytest.raises(ValueError, match="fold or collapse"):
+        ring_rings(W, [0, 4, 8, 12], 1, max_iter=0)
