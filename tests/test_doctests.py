@@ -29,10 +29,8 @@ def _missing(need: str) -> bool:
     return importlib.util.find_spec(need) is None
 
 
-#: public modules still without examples: fabrication.caps needs a net with openings, whose
-#: construction (openings.build_openings) takes far longer than an example may; this list may
-#: only shrink
-PENDING = {"cyclidic_cad.fabrication.caps"}
+#: public modules still without examples (none now); this list may only shrink
+PENDING: set = set()
 
 
 def core_modules():

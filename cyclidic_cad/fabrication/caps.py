@@ -21,6 +21,14 @@ the net's node axis is the cap sphere's normal: the radial line through the sphe
 
 Pure numpy; :mod:`cyclidic_cad.occ.caps` turns the curved panel into an OCCT solid, and
 :func:`cyclidic_cad.occ.solids.planar_solid` the planar ones.
+
+The frustum of a planar cap panel is closed and consistently oriented: each of its edges is used
+once in each direction by :data:`CAP_PANEL_FACES`.
+
+>>> from cyclidic_cad.fabrication.caps import CAP_PANEL_FACES
+>>> edges = [(f[i], f[(i + 1) % len(f)]) for f in CAP_PANEL_FACES for i in range(len(f))]
+>>> len(edges), sorted(edges) == sorted((b, a) for a, b in edges)
+(18, True)
 """
 from __future__ import annotations
 
