@@ -826,6 +826,15 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
             if obj is not None and len(obj):
                 items.append((gname, obj, fn))
         total = sum(len(o) for _, o, _ in items)
+        # issue 17: a stated sample of the solids checked by forked workers while this process
+        # builds the solids and writes the STEP file; forked before the OCCT solids exist (less
+        # memory shared copy-on-write: measured 2-3 s of page copies at 10k solids otherwise)
+        from . import parallel
+        pending = None
+        if jobs > 1 and sum(len(parallel.solid_sample(len(o), g, full_check)) for g, o, _ in items) \
+                >= parallel.MIN_PARALLEL:
+            with T("solid_check"):
+                pending = parallel.start_check_solids(items, jobs, full_check)
         with T("solids"), Progress("solids", total, stream=stream) as bar:
             invalid = 0
             for gname, obj, fn in items:
@@ -834,10 +843,10 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
                     shapes.append(fn(obj, i))
                     bar.advance()
                 groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names)))
-        # issue 17: a stated sample, checked by forked workers while the STEP file is written
-        from .parallel import start_check_solids
-        with T("solid_check"):
-            pending = start_check_solids(items, jobs, full_check, {g.name: g.shapes for g in groups[n_surface:]})
+        if pending is None:  # one job (or little to check): the solids just built, here
+            with T("solid_check"):
+                pending = parallel.start_check_solids(items, 1, full_check,
+                                                      {g.name: g.shapes for g in groups[n_surface:]})
 
         def solid_check_done():
             with T("solid_check"), status("checking solids", stream):
