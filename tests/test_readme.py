@@ -28,3 +28,12 @@ def test_relative_links_resolve(page):
     base = os.path.dirname(os.path.join(ROOT, page))
     missing = [t for t in re.findall(r"\]\(([^)#:\s]+)(?:#[^)]*)?\)", text) if not os.path.exists(os.path.join(base, t))]
     assert not missing, f"{page} links to missing files: {missing}"
+
+
+def test_ci_runs_the_readme_test_command():
+    """CI (``.ci/run``) ends with exactly the test command the README gives a new user."""
+    readme = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
+    ci = open(os.path.join(ROOT, ".ci", "run"), encoding="utf-8").read().rstrip().splitlines()
+    commands = re.findall(r"^(\.venv/bin/python -m pytest.*)$", readme, flags=re.M)
+    assert commands, "the README gives no test command"
+    assert ci[-1].strip() == commands[0].strip(), (ci[-1], commands[0])
