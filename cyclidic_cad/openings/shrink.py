@@ -366,7 +366,8 @@ def ring_rings(W, corners, rings: int, *, tol: float = 1e-13, max_iter: int = 60
         pts, side_ids = [], []
         tang = np.roll(P, -1, axis=0) - np.roll(P, 1, axis=0)
         inward = np.stack([-tang[:, 1], tang[:, 0]], axis=1) * np.sign(area)
-        inward /= np.linalg.norm(inward, axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):  # a collapsed loop: refused by the fold check below
+            inward /= np.linalg.norm(inward, axis=1, keepdims=True)
         width = 0.5 * (np.linalg.norm(np.roll(P, -1, axis=0) - P, axis=1) + np.linalg.norm(P - np.roll(P, 1, axis=0), axis=1))
         for j in range(n):
             c, k = int(cpos[j]), ks[j]
