@@ -184,8 +184,12 @@ def build_openings(mesh, vertices=None, *, caps: str | None = None, tol: Toleran
         parts.append(f"{len(strips)} closed strips, parameter closure {np.abs(sclos).max():.2e}")
     if capl:
         worst = int(np.argmax([c.gap for c in capl]))
-        parts.append(f"{kind} caps, largest gap {capl[worst].gap:.2e} (opening at vertex "
-                     f"{int(ops.openings[worst].centres[0])})")
+        where = f"(opening at vertex {int(ops.openings[worst].centres[0])})"
+        if caps is None:   # nothing capped: say how far the loops are from spheres, not as a cap's gap
+            parts.append(f"no caps (the openings stay open); the best-fit spheres miss the loops' arcs by up to "
+                         f"{capl[worst].gap:.2e} {where}")
+        else:
+            parts.append(f"{kind} caps, largest gap {capl[worst].gap:.2e} {where}")
     out = OpeningsResult(net, ops, res, clos, capl, "openings: " + "; ".join(parts), sclos)
     if max_opening is None:
         return out

@@ -146,6 +146,8 @@ def test_check_with_openings(dome_obj):
     res = [float(ln.split("closure residual ")[1].split(",")[0]) for ln in lines]
     assert max(res) <= 1e-10
     assert so.rstrip().endswith("ok")
+    # nothing is capped, so no "cap gap" is reported as if there were caps
+    assert "no caps (the openings stay open)" in so and "sphere caps, largest gap" not in so
 
 
 @pytest.mark.parametrize("value, where", [("0,x", "openings"), ("-1", "openings"), ("9999", "vertex 9999")])
