@@ -19,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from .errors import DegenerateEdgeError, MeshError, NonCircularFaceError
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -247,6 +249,32 @@ class QuadMesh(Immutable):
         own = np.arange(self.n_faces)[:, None]
         other = np.where(ef[fe, 0] == own, ef[fe, 1], ef[fe, 0])
         return other
+
+    def face_components(self, cut) -> np.ndarray:
+        """``(m,) int``: the piece each face is in when the mesh is cut along the edges ``cut``
+        (``(e,) bool`` mask or edge indices): faces are joined across every other interior edge.
+        Pieces are numbered in the order of their lowest face index.
+
+        >>> import numpy as np
+        >>> from cyclidic_cad import QuadMesh
+        >>> g = np.stack(np.meshgrid(np.arange(4.0), np.arange(2.0), [0.0], indexing="ij"), -1)[:, :, 0]
+        >>> m = QuadMesh.from_grid(g)                      # 3 faces in a row
+        >>> cut = [int(e) for e in m.interior_edges if set(m.edge_faces[e]) == {1, 2}]
+        >>> m.face_components(cut).tolist()
+        [0, 0, 1]
+        """
+        cut = np.asarray(cut)
+        is_cut = cut if cut.dtype == bool else np.isin(np.arange(self.n_edges), cut)
+        inner = self.interior_edges
+        keep = inner[~is_cut[inner]]
+        ef, m = self.edge_faces, self.n_faces
+        g = coo_matrix((np.ones(len(keep)), (ef[keep, 0], ef[keep, 1])), shape=(m, m))
+        _, lab = connected_components(g, directed=False)
+        first = np.full(lab.max() + 1, m, dtype=np.int64)
+        np.minimum.at(first, lab, np.arange(m))
+        rank = np.empty_like(first)
+        rank[np.argsort(first)] = np.arange(len(first))
+        return rank[lab]
 
     @property
     def is_closed(self) -> bool:

@@ -222,24 +222,7 @@ def thicken(net: CyclidicNet, thickness: float, side: str = "positive", offset: 
 # ---------------------------------------------------------------------- Boolean union of regions
 def _regions(net: CyclidicNet) -> np.ndarray:
     """``(m,) int``: smooth region of every face (faces joined across non-crease edges)."""
-    mesh = net.mesh
-    parent = np.arange(mesh.n_faces)
-
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    ef = mesh.edge_faces
-    for e in mesh.interior_edges.tolist():
-        if net.crease_of_edge[e] < 0:
-            a, b = find(int(ef[e, 0])), find(int(ef[e, 1]))
-            if a != b:
-                parent[max(a, b)] = min(a, b)
-    roots = np.array([find(i) for i in range(mesh.n_faces)])
-    _, label = np.unique(roots, return_inverse=True)
-    return label
+    return net.mesh.face_components(net.crease_of_edge >= 0)
 
 
 def _thicken_boolean(th: Thickening, tol) -> ThickShape:

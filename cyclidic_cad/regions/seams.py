@@ -27,8 +27,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from ..errors import MeshError
 from ..mesh import QuadMesh
@@ -176,17 +174,8 @@ def split_regions(mesh: QuadMesh, seams) -> RegionSplit:
                 raise SeamError(f"seam {i} ends at interior vertex {v}, which is neither on the boundary, on "
                                 "another seam nor irregular: a seam must cut through to one of them", vertex=v)
     # regions: faces joined across interior edges that are not seam edges
-    inner = mesh.interior_edges
-    keep = inner[owner[inner] < 0]
-    m = mesh.n_faces
-    g = coo_matrix((np.ones(len(keep)), (ef[keep, 0], ef[keep, 1])), shape=(m, m))
-    _, lab = connected_components(g, directed=False)
-    first = np.full(lab.max() + 1, m, dtype=np.int64)
-    np.minimum.at(first, lab, np.arange(m))
-    order = np.argsort(first)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    labels = rank[lab]
+    labels = mesh.face_components(owner >= 0)
+    n_regions = int(labels.max()) + 1
     faces = ef[edges]
     sides = es[edges]
     pair = labels[faces]
@@ -198,7 +187,7 @@ def split_regions(mesh: QuadMesh, seams) -> RegionSplit:
                         "the seams do not cut the mesh apart there (a slit): continue the seam to the boundary or "
                         "another seam", edge=(a, b))
     regions = []
-    for r in range(len(order)):
+    for r in range(n_regions):
         fr = np.nonzero(labels == r)[0]
         sub = QuadMesh(mesh.vertices, mesh.faces[fr])
         bad, val = irregular_vertices(sub)

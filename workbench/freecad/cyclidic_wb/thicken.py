@@ -118,23 +118,7 @@ def _solid_from_faces(faces, tol: float, where: str):
 
 def _regions(net) -> np.ndarray:
     """``(m,) int``: smooth region of every face (faces joined across non-crease edges)."""
-    mesh = net.mesh
-    parent = list(range(mesh.n_faces))
-
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    ef = mesh.edge_faces
-    for e in mesh.interior_edges.tolist():
-        if net.crease_of_edge[e] < 0:
-            a, b = find(int(ef[e, 0])), find(int(ef[e, 1]))
-            if a != b:
-                parent[max(a, b)] = min(a, b)
-    _, label = np.unique([find(i) for i in range(mesh.n_faces)], return_inverse=True)
-    return label
+    return net.mesh.face_components(net.crease_of_edge >= 0)
 
 
 def _boolean_solid(th, tol: float):
