@@ -24,18 +24,18 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRep import BRep_Builder
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.GeomAbs import GeomAbs_C0, GeomAbs_G1
-from OCP.gp import gp_Pnt, gp_Vec
+from OCP.gp import gp_Pnt
 from OCP.TopAbs import TopAbs_FORWARD, TopAbs_REVERSED
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_Vertex, TopoDS_Wire
 
 from ..regions import combined_patches
 from .faces import arc_curves, patch_surfaces, side_pcurve
-from .shells import _RHO_IS_ONE, model_tolerance
+from .shells import _RHO_IS_ONE, edge_dihedral_angles, model_tolerance
 
 __all__ = ["RegionsShape", "SeamEdge", "GapEdge", "build_regions_shell", "regions_groups"]
 
@@ -112,26 +112,10 @@ class RegionsShape:
         """Signed angle between the two faces' normals along shared mesh edge ``e``, on the OCCT
         surfaces at each face's own pcurve point (as :meth:`NetShape.measured_angles`)."""
         mesh = self.result.split.mesh
-        E = self.edges_by_mesh_edge[e]
         X = int(self.primary[e])
         ef = mesh.edge_faces[e]
         Y = int(ef[1] if ef[0] == X else ef[0])
-        curve = BRep_Tool.Curve_s(E, 0.0, 1.0)
-        data = [(BRep_Tool.Surface_s(self.faces[F]), BRep_Tool.CurveOnSurface_s(E, self.faces[F], 0.0, 1.0))
-                for F in (X, Y)]
-        P, du, dv, T = gp_Pnt(), gp_Vec(), gp_Vec(), gp_Vec()
-        out = np.empty(len(samples))
-        for c, t in enumerate(samples):
-            curve.D1(t, P, T)
-            ns = []
-            for surf, pc in data:
-                uv = pc.Value(t)
-                surf.D1(uv.X(), uv.Y(), P, du, dv)
-                n = du.Crossed(dv)
-                ns.append(np.array([n.X(), n.Y(), n.Z()]) / n.Magnitude())
-            tv = np.array([T.X(), T.Y(), T.Z()])
-            out[c] = np.arctan2(np.dot(tv, np.cross(ns[0], ns[1])) / np.linalg.norm(tv), np.dot(ns[0], ns[1]))
-        return out
+        return edge_dihedral_angles(self.edges_by_mesh_edge[e], self.faces[X], self.faces[Y], samples)
 
     def region_shell(self, r: int) -> TopoDS_Shell:
         """The faces of region ``r`` as a shell of their own (the same faces and edges)."""

@@ -54,6 +54,28 @@ def model_tolerance(scale: float) -> float:
     return float(Precision.Confusion_s() * min(1.0, scale))
 
 
+def edge_dihedral_angles(E, FX, FY, samples) -> np.ndarray:
+    """``(len(samples),)``: signed angle between the normals of faces ``FX`` and ``FY`` along
+    their shared edge ``E`` (parameter range ``[0, 1]``), measured on the OCCT geometry: each
+    face's surface at its own pcurve's ``(u, v)`` for the same edge parameter;
+    ``atan2(t . (nX x nY), nX . nY)`` with ``t`` the edge's tangent and ``n = Pu x Pv``."""
+    curve = BRep_Tool.Curve_s(E, 0.0, 1.0)
+    data = [(BRep_Tool.Surface_s(F), BRep_Tool.CurveOnSurface_s(E, F, 0.0, 1.0)) for F in (FX, FY)]
+    P, du, dv, T = gp_Pnt(), gp_Vec(), gp_Vec(), gp_Vec()
+    out = np.empty(len(samples))
+    for c, t in enumerate(samples):
+        curve.D1(t, P, T)
+        ns = []
+        for surf, pc in data:
+            uv = pc.Value(t)
+            surf.D1(uv.X(), uv.Y(), P, du, dv)
+            n = du.Crossed(dv)
+            ns.append(np.array([n.X(), n.Y(), n.Z()]) / n.Magnitude())
+        tv = np.array([T.X(), T.Y(), T.Z()])
+        out[c] = np.arctan2(np.dot(tv, np.cross(ns[0], ns[1])) / np.linalg.norm(tv), np.dot(ns[0], ns[1]))
+    return out
+
+
 class NetShape:
     """The OCCT shell (or solid) of a cyclidic net, with the maps back to the net.
 
@@ -158,27 +180,13 @@ class NetShape:
         mesh_edges = np.asarray(mesh_edges, dtype=np.int64)
         ef = self.net.mesh.edge_faces
         out = np.zeros((len(mesh_edges), len(samples)))
-        P, du, dv, T = gp_Pnt(), gp_Vec(), gp_Vec(), gp_Vec()
         for r, e in enumerate(mesh_edges.tolist()):
             E = self.edges_by_mesh_edge[e]
             X = self.primary[e]
             Y = ef[e, 1] if ef[e, 0] == X else ef[e, 0]
             if Y < 0:
                 raise ValueError(f"edge {self.net.mesh.edges[e].tolist()} is on the boundary")
-            curve = BRep_Tool.Curve_s(E, 0.0, 1.0)
-            data = []
-            for F in (self.faces[X], self.faces[Y]):
-                data.append((BRep_Tool.Surface_s(F), BRep_Tool.CurveOnSurface_s(E, F, 0.0, 1.0)))
-            for c, t in enumerate(samples):
-                curve.D1(t, P, T)
-                ns = []
-                for surf, pc in data:
-                    uv = pc.Value(t)
-                    surf.D1(uv.X(), uv.Y(), P, du, dv)
-                    n = du.Crossed(dv)
-                    ns.append(np.array([n.X(), n.Y(), n.Z()]) / n.Magnitude())
-                tv = np.array([T.X(), T.Y(), T.Z()])
-                out[r, c] = np.arctan2(np.dot(tv, np.cross(ns[0], ns[1])) / np.linalg.norm(tv), np.dot(ns[0], ns[1]))
+            out[r] = edge_dihedral_angles(E, self.faces[X], self.faces[Y], samples)
         return out
 
     def max_edge_deviation(self, samples: int = 7) -> float:
