@@ -57,9 +57,13 @@ class Crease:
         return cls(edges, np.radians(angle_deg))
 
 
-def edge_angles(mesh: QuadMesh, creases, tol: Tolerance = DEFAULT_TOLERANCE):
+def edge_angles(mesh: QuadMesh, creases, tol: Tolerance = DEFAULT_TOLERANCE, corners=()):
     """Validate ``creases`` on ``mesh`` and return ``(angles (e,) float, polyline (e,) int)``:
-    the crease angle of every edge (0 where smooth) and the index of its crease (-1 where none)."""
+    the crease angle of every edge (0 where smooth) and the index of its crease (-1 where none).
+
+    ``corners: (k,) int``: vertices exempt from the per-vertex rules (one direction, one angle
+    along a polyline, no end inside): the irregular vertices where creases meet as corners
+    (:class:`~cyclidic_cad.net.CyclidicNet`); the per-edge rules hold everywhere."""
     ne = mesh.n_edges
     angles = np.zeros(ne)
     owner = np.full(ne, -1, dtype=np.int64)
@@ -101,7 +105,10 @@ def edge_angles(mesh: QuadMesh, creases, tol: Tolerance = DEFAULT_TOLERANCE):
     for e in ce.tolist():
         for v in edges[e]:
             at.setdefault(int(v), []).append(e)
+    exempt = {int(v) for v in np.asarray(corners, dtype=np.int64).reshape(-1)}
     for v, es in sorted(at.items()):
+        if v in exempt:
+            continue
         if len(es) > 2 or (len(es) == 2 and (min(es), max(es)) in adjacent):
             raise CreaseError(f"vertex {v} has creases in two directions (edges "
                               + ", ".join(f"{edges[e][0]}-{edges[e][1]}" for e in es)

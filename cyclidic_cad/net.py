@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .creases import Crease, edge_angles
-from .errors import CreaseError, MeshError
+from .creases import edge_angles
+from .errors import MeshError
 from .frames import Frame, Transport, corner_frames
 from .mesh import QuadMesh
 from .patches import PatchSet, cyclide_control_nets
@@ -56,40 +56,6 @@ def _crease_corners(creases, irregular) -> np.ndarray:
     frame closure check, as everywhere else."""
     touched = np.array(sorted({int(v) for c in creases for e in c.edges for v in e}), dtype=np.int64)
     return np.asarray(irregular, dtype=np.int64)[np.isin(irregular, touched)]
-
-
-def _edge_angles(mesh: QuadMesh, creases, tol: Tolerance, corners) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`~cyclidic_cad.creases.edge_angles`, except at the ``corners`` (irregular vertices
-    touched by creases): a vertex of valence 3 or 5 has no straight-through direction, so any
-    number of creases with any angles may meet or end there.  Every other rule is checked by
-    ``edge_angles`` itself, on the mesh with the corners' stars taken out: there each corner's
-    neighbours are boundary vertices, where a crease may end."""
-    if not len(corners):
-        return edge_angles(mesh, creases, tol)
-    for c in creases:           # angle and emptiness: the messages of edge_angles
-        if not np.isfinite(c.angle) or not -np.pi < c.angle < np.pi or c.angle == 0.0 or not c.edges:
-            edge_angles(mesh, [c], tol)
-    angles, owner = np.zeros(mesh.n_edges), np.full(mesh.n_edges, -1, dtype=np.int64)
-    for ci, c in enumerate(creases):
-        for a, b in c.edges:
-            try:
-                e = mesh.edge_index(a, b)
-            except MeshError:
-                raise CreaseError(f"crease {ci}: there is no edge {a}-{b} in the mesh", edge=(a, b)) from None
-            if owner[e] >= 0 and owner[e] != ci:
-                raise CreaseError(f"edge {a}-{b} belongs to creases {owner[e]} and {ci}", edge=(a, b))
-            if np.any(mesh.edge_faces[e] < 0):
-                raise CreaseError(f"crease {ci}: edge {a}-{b} is on the boundary, it has no second face to crease",
-                                  edge=(a, b))
-            owner[e], angles[e] = ci, c.angle
-    # the vertex rules away from the corners: edge_angles on the mesh without the corners' stars
-    keep = ~np.isin(mesh.faces, corners).any(axis=1)
-    if keep.any():
-        rest = QuadMesh(mesh.vertices, mesh.faces[keep])
-        inner = {(int(a), int(b)) for a, b in rest.edges[rest.interior_edges]}
-        cut = [Crease([e for e in c.edges if (min(e), max(e)) in inner], c.angle) for c in creases]
-        edge_angles(rest, [c for c in cut if c.edges], tol)
-    return angles, owner
 
 
 class CyclidicNet(Immutable):
@@ -149,7 +115,7 @@ class CyclidicNet(Immutable):
             err.vertices = bad
             raise err
         mesh.validate(tol, circular=True)
-        edge_angle, crease_of_edge = freeze(_edge_angles(mesh, creases, tol, corners))
+        edge_angle, crease_of_edge = freeze(edge_angles(mesh, creases, tol, corners=corners))
         seed_matrix = freeze(frame.matrix(mesh, tol))
         transport = Transport(mesh, frame.face, frame.corner(mesh), edge_angle)
         closure_error = transport.check_closure(seed_matrix, tol)

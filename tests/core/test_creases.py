@@ -65,3 +65,23 @@ def test_two_parallel_creases_with_different_angles_are_fine(grid):
     want = np.abs(net.edge_angle[e])
     assert np.abs(ang - want[:, None]).max() < 1e-9
     assert sorted(set(np.round(want, 12))) == [0.0, 0.2, 0.35]
+
+
+def test_corners_exempt_only_their_own_vertex_from_the_vertex_rules(grid):
+    """``edge_angles(..., corners=)``: a crease may stop or turn at a corner vertex, but every other
+    vertex keeps the rules (a crease stopping one vertex further is still refused there)."""
+    from cyclidic_cad.creases import edge_angles
+
+    stop = [Crease(vline(2, 0, 2), 0.25)]              # ends at the interior vertex (2, 2)
+    with pytest.raises(CreaseError) as ei:
+        edge_angles(grid, stop)
+    assert ei.value.vertex == vid(2, 2)
+    angles, owner = edge_angles(grid, stop, corners=[vid(2, 2)])
+    assert (owner >= 0).sum() == 2 and np.allclose(angles[owner >= 0], 0.25)
+    with pytest.raises(CreaseError) as ei:                # exempting another vertex does not help
+        edge_angles(grid, stop, corners=[vid(2, 3)])
+    assert ei.value.vertex == vid(2, 2)
+    turn = [Crease(vline(2, 0, 2) + [(vid(2, 2), vid(3, 2)), (vid(3, 2), vid(4, 2))], 0.25)]  # turns at (2, 2)
+    with pytest.raises(CreaseError, match="two directions"):
+        edge_angles(grid, turn)
+    assert (edge_angles(grid, turn, corners=[vid(2, 2)])[1] >= 0).sum() == 4
