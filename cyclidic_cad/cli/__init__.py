@@ -304,6 +304,8 @@ def cmd_build(args, out):
         out.write(f"  circularity {_fmt(rep['max_circularity_error'])}, G1 {_fmt(rep['max_g1_error_rad'])} rad, "
                   f"panel planarity {_fmt(rep['max_panel_planarity'])}, node torsion "
                   f"{_fmt(rep['max_node_torsion_rad'])} rad, step_valid {rep.get('step_valid')}\n")
+        if "twisted_beams" in rep:
+            out.write(f"  {rep['twisted_beams']['message']}\n")
         if rep["crease_angles_rad"]:
             out.write("  crease angles (deg): " + ", ".join(f"{math.degrees(a):.6g}" for a in rep["crease_angles_rad"])
                       + "\n")

@@ -557,6 +557,15 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             "fabrication": {k: v for k, v in fr.as_dict().items() if k != "extra"},
             "fabrication_fit": {"derived_dimensions": fr.extra.get("derived", {}), **fr.extra.get("fit", {})},
         })
+        if fr.worst_torsion > opts.tol.angle:   # never silently: beams whose ends' node axes are not coplanar
+            tors = fab.layout.torsion()
+            bad = np.nonzero(tors > opts.tol.angle)[0]
+            E, V = fab.layout.mesh.edges, fab.layout.mesh.vertices
+            report["twisted_beams"] = {
+                "count": int(bad.size), "max_rad": float(tors[bad].max()), "tolerance_rad": float(opts.tol.angle),
+                "edges_at": [[float(x) for x in 0.5 * (V[E[e, 0]] + V[E[e, 1]])] for e in bad[:20].tolist()],
+                "message": f"{bad.size} panel edges are NOT torsion-free (node torsion up to {tors[bad].max():.3g} rad "
+                           f"> {opts.tol.angle:.1g}): the node axes at their two ends are not coplanar with the edge"}
         if opts.check_clashes:
             from ..occ.clashes import check_clashes
             with T("clashes"), status("checking clashes", progress_stream):

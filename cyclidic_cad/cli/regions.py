@@ -170,6 +170,8 @@ def _fabricated(args, out, src, res, net, dt, opts, t0):
                   f"{rep['members']} members, {rep['nodes']} nodes\n")
         out.write(f"  panel planarity {rep['max_panel_planarity']:.3g}, node torsion {rep['max_node_torsion_rad']:.3g} rad, "
                   f"shell valid {rep.get('shell_valid')}, step_valid {rep.get('step_valid')}\n")
+        if "twisted_beams" in rep:
+            out.write(f"  {rep['twisted_beams']['message']}\n")
         if "clashes" in rep:
             out.write(f"  clashes: {rep['clashes']['overlapping_pairs']} overlapping pairs\n")
         out.write(f"  wrote {', '.join(os.path.join(rep['out_dir'], f) for f in rep['files'])} in "

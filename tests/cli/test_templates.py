@@ -72,7 +72,7 @@ def test_report_invariants(built):
     assert rep["beams"] > 0 and rep["members"] == spec.mesh.n_edges
     assert rep["fabrication_fit"]["beams_replaced_by_members"] > 0
     assert rep["max_panel_planarity"] < 1e-9
-    assert rep["max_node_torsion_rad"] < 1e-9
+    assert rep["max_node_torsion_rad"] < 1e-9 and "twisted_beams" not in rep
     assert rep["max_offset_error"] < 1e-9 * max(1.0, spec.mesh.scale)
     assert rep["step_valid"] is True and rep["invalid_solids"] == 0
     assert set(rep["timings_s"]) >= {"net", "fabrication", "shell", "solids", "step", "png", "total"}

@@ -187,6 +187,9 @@ def test_cli_build_seams_fabricates_the_saddle(saddle_files):
     assert rep["nodes"] == saddle_rays()[0].n_vertices                  # one node per net vertex
     assert all((d / "fab" / f"saddle.{e}").is_file() for e in ("csv", "obj", "lines.json"))
     assert "3 regions as one net" in so and "0 overlapping pairs" in so
+    # the three crease beams at the corner are twisted (the known limit above): said, not hidden
+    assert rep["twisted_beams"]["count"] == 3 and rep["twisted_beams"]["max_rad"] > 0.1
+    assert "NOT torsion-free" in so
 
 
 @needs_occ
