@@ -478,6 +478,25 @@ def _count_faces(shape) -> int:
     return n
 
 
+def _model_faces(model) -> int:
+    """Faces of every group of ``model``; a group written from its planar description (whose
+    OCCT shapes are not built) counts its face loops."""
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Compound
+    n = 0
+    for g in model.groups:
+        if g.shapes is None:
+            n += len(g.planar.faces) * len(g)
+        else:
+            comp = TopoDS_Compound()
+            B = BRep_Builder()
+            B.MakeCompound(comp)
+            for x in g.shapes:
+                B.Add(comp, x)
+            n += _count_faces(comp)
+    return n
+
+
 def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     """Build everything for ``src`` into ``opts.out`` and return the report dictionary.
 
@@ -585,8 +604,11 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         needs_occ = any(f in fmts for f in ("step", "brep", "glb", "stl"))
         report["step_valid"] = None
         if needs_occ:
+            # issue 17: panels and beams go to STEP from their descriptions; their OCCT solids are
+            # built only for the formats that tessellate or copy OCCT shapes
+            shapes_needed = any(f in fmts for f in ("brep", "glb", "stl"))
             model, solid_check = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs,
-                                            opts.full_check, src.regions)
+                                            opts.full_check, src.regions, planar_shapes=shapes_needed)
             if "step" in fmts:
                 from ..occ import export_step
                 with T("step"), status("writing STEP", progress_stream):
@@ -596,7 +618,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                     from ..occ.step import step_product_names
                     with open(os.path.join(tmp, "names.json"), "w", encoding="utf-8") as fh:
                         json.dump(sorted(step_product_names(model)), fh)
-                    checker = _StepCheck(path("step"), _count_faces(model.compound()), len(net.patches),
+                    checker = _StepCheck(path("step"), _model_faces(model), len(net.patches),
                                          os.path.join(tmp, "names.json"), full=opts.full_check)
                 report["step_bytes"] = os.path.getsize(path("step"))
             if solid_check is not None:  # the workers checked solids while the STEP file was written
@@ -798,7 +820,7 @@ def _staging(out_dir: str, name: str):
 
 
 def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, full_check: bool = False,
-               regions=None):
+               regions=None, planar_shapes: bool = True):
     from ..occ import Group, Model, build_shell
     with T("shell"), status("building faces", stream):
         shell = build_shell(net)
@@ -824,16 +846,20 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
             cp = cap_parts(fab, *capping)
             shapes = [S.planar_solid(cp.panels, i) for i in range(len(cp.panels))]
             report["openings"]["cap_panels"] = {**cp.report(), "invalid": sum(not S.is_valid(x) for x in shapes)}
-            groups.append(Group("cap_panels", shapes, color=(0.60, 0.78, 0.92), names=list(cp.panels.names)))
+            groups.append(Group("cap_panels", shapes, color=(0.60, 0.78, 0.92), names=list(cp.panels.names),
+                                planar=cp.panels))
     n_surface = len(groups)
     if fab is not None:
         from ..fabrication.model import COLORS
         from ..occ import solids as S
-        items = []
+        items, planar = [], []
         for gname, obj, fn in (("panels", fab.panels, S.planar_solid), ("beams", fab.beams, S.planar_solid),
                                ("members", fab.members, S.member_solid), ("nodes", fab.nodes, S.node_solid)):
             if obj is not None and len(obj):
-                items.append((gname, obj, fn))
+                if fn is S.planar_solid and not planar_shapes:
+                    planar.append((gname, obj))   # written from the description, checked in the STEP re-read
+                else:
+                    items.append((gname, obj, fn))
         total = sum(len(o) for _, o, _ in items)
         # issue 17: a stated sample of the solids checked by forked workers while this process
         # builds the solids and writes the STEP file; forked before the OCCT solids exist (less
@@ -844,6 +870,8 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
                 >= parallel.MIN_PARALLEL:
             with T("solid_check"):
                 pending = parallel.start_check_solids(items, jobs, full_check)
+        for gname, obj in planar:
+            groups.append(Group(gname, None, color=COLORS[gname], names=list(obj.names), planar=obj))
         with T("solids"), Progress("solids", total, stream=stream) as bar:
             invalid = 0
             for gname, obj, fn in items:
@@ -851,18 +879,24 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
                 for i in range(len(obj)):
                     shapes.append(fn(obj, i))
                     bar.advance()
-                groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names)))
+                groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names),
+                                    planar=obj if fn is S.planar_solid else None))
+        order = {g: k for k, g in enumerate(("panels", "beams", "members", "nodes"))}
+        groups[n_surface:] = sorted(groups[n_surface:], key=lambda g: order[g.name])
         if pending is None:  # one job (or little to check): the solids just built, here
             with T("solid_check"):
                 pending = parallel.start_check_solids(items, 1, full_check,
-                                                      {g.name: g.shapes for g in groups[n_surface:]})
+                                                      {g.name: g.shapes for g in groups[n_surface:]
+                                                       if g.shapes is not None})
 
         def solid_check_done():
             with T("solid_check"), status("checking solids", stream):
                 chk = pending.result()
             report["invalid_solids"] = int(invalid + len(chk["invalid"]))
             report["solid_check"] = {"checked": chk["checked"], "total": chk["total"], "full": chk["full"],
-                                     "jobs": chk["jobs"], "invalid": [f"{g}[{i}]" for g, i in chk["invalid"][:20]]}
+                                     "jobs": chk["jobs"], "invalid": [f"{g}[{i}]" for g, i in chk["invalid"][:20]],
+                                     # their solids are not built: the STEP re-read checks the written ones
+                                     "from_step_records": [g for g, _ in planar]}
         solid_check_done.kill = pending.kill
         return Model(name, groups), solid_check_done
     return Model(name, groups), None

@@ -136,7 +136,7 @@ def compound(obj, name: str | None = None) -> bd.Compound:
     for g in model.groups:
         color = None if g.color is None else bd.Color(*g.color)
         parts = []
-        for s, nm in zip(g.shapes, g.names):
+        for s, nm in zip(g.solids(), g.names):
             p = bd.Shape.cast(s)
             p.label = nm
             if color is not None:

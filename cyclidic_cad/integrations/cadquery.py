@@ -133,7 +133,7 @@ def assembly(obj, name: str | None = None) -> cq.Assembly:
     for g in model.groups:
         sub = cq.Assembly(name=unique(g.name))
         color = None if g.color is None else cq.Color(*g.color)
-        for s, nm in zip(g.shapes, g.names):
+        for s, nm in zip(g.solids(), g.names):
             sub.add(cq.Shape.cast(s), name=unique(nm), color=color)
         top.add(sub)
     return top

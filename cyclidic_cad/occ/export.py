@@ -57,23 +57,40 @@ class Group:
     ``shapes``: ``TopoDS_Shape`` objects (or anything with a ``.wrapped`` shape, e.g. cadquery and
     build123d objects); ``names``: one per shape (default ``"<name> <i>"``); ``color``: RGB in
     ``[0, 1]``; ``layer``: STEP layer name (default: the group's name).
+
+    ``planar``: the kernel-neutral description of the group's solids, a
+    :class:`~cyclidic_cad.fabrication.solids.PlanarSolids` (panels, beams).  :func:`export_step`
+    then writes the group's solids from it (:mod:`cyclidic_cad.exchange.step_records`) instead of
+    translating OCCT shapes, and ``shapes`` may be None: :meth:`solids` builds them (once, with
+    :func:`cyclidic_cad.occ.solids.planar_solids`) for the exporters that need OCCT shapes.
     """
 
     name: str
-    shapes: list
+    shapes: list | None
     color: tuple | None = None
     layer: str | None = None
     names: list | None = None
+    planar: object = None
 
     def __post_init__(self):
-        if isinstance(self.shapes, TopoDS_Shape) or hasattr(self.shapes, "wrapped"):
-            self.shapes = [self.shapes]
-        self.shapes = [_unwrap(s) for s in self.shapes]
+        if self.shapes is None:
+            if self.planar is None:
+                raise ValueError(f"group {self.name!r}: shapes or a planar description are needed")
+            if self.names is None:
+                self.names = list(self.planar.names)
+        else:
+            if isinstance(self.shapes, TopoDS_Shape) or hasattr(self.shapes, "wrapped"):
+                self.shapes = [self.shapes]
+            self.shapes = [_unwrap(s) for s in self.shapes]
+        count = len(self.planar) if self.shapes is None else len(self.shapes)
         if self.names is None:
-            self.names = [self.name if len(self.shapes) == 1 else f"{self.name} {i}" for i in range(len(self.shapes))]
+            self.names = [self.name if count == 1 else f"{self.name} {i}" for i in range(count)]
         self.names = [str(n) for n in self.names]
-        if len(self.names) != len(self.shapes):
-            raise ValueError(f"group {self.name!r}: {len(self.names)} names for {len(self.shapes)} shapes")
+        if len(self.names) != count:
+            raise ValueError(f"group {self.name!r}: {len(self.names)} names for {count} shapes")
+        if self.planar is not None and len(self.planar) != count:
+            raise ValueError(f"group {self.name!r}: a planar description of {len(self.planar)} solids "
+                             f"for {count} shapes")
         if self.color is not None:
             c = tuple(float(x) for x in self.color)
             if len(c) != 3 or not all(0.0 <= x <= 1.0 for x in c):
@@ -81,6 +98,16 @@ class Group:
             self.color = c
         if self.layer is None:
             self.layer = self.name
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def solids(self) -> list:
+        """The group's OCCT shapes (built from :attr:`planar` on first use if none were given)."""
+        if self.shapes is None:
+            from .solids import planar_solids
+            self.shapes = planar_solids(self.planar)
+        return self.shapes
 
 
 @dataclass
@@ -116,7 +143,7 @@ class Model:
         comp = TopoDS_Compound()
         B.MakeCompound(comp)
         for g in self.groups:
-            for s in g.shapes:
+            for s in g.solids():
                 B.Add(comp, s)
         return comp
 
@@ -227,7 +254,7 @@ def make_document(model: Model, unit: str = "m") -> TDocStd_Document:
         glabel = shapes.NewShape()
         TDataStd_Name.Set_s(glabel, _ext(g.name))
         col = None if g.color is None else Quantity_Color(*g.color, Quantity_TOC_sRGB)
-        for s, nm in zip(g.shapes, g.names):
+        for s, nm in zip(g.solids(), g.names):
             # a located shape is an instance of its unlocated part; one part per distinct shape
             bare = s.Located(loc)
             same = [lab for other, lab in seen.get(hash(bare), ()) if other.IsEqual(bare)]
@@ -296,7 +323,7 @@ def export_glb(path, model_or_groups, unit: str = "m", deflection: float | None 
     _, metres = _unit(unit)
     d = _deflection(model, deflection)
     for g in model.groups:
-        for s in g.shapes:
+        for s in g.solids():
             _mesh(s, d, angular)
     doc = make_document(model, unit)
     with atomic_path(path) as tmp:

@@ -313,30 +313,35 @@ def face_types(shape) -> list:
 
 
 # ---------------------------------------------------------------------- groups and STEP
-def fabrication_groups(model: FabricationModel, colors: dict | None = None, layers: dict | None = None) -> list:
+def fabrication_groups(model: FabricationModel, colors: dict | None = None, layers: dict | None = None,
+                       planar_shapes: bool = True) -> list:
     """The ``panels``, ``beams``, ``members`` and ``nodes`` groups (those the model has) with
-    their stable names, colours and layers."""
+    their stable names, colours and layers.  The panel and beam groups carry their
+    :class:`~cyclidic_cad.fabrication.solids.PlanarSolids` (``Group.planar``: STEP writes them
+    from it); ``planar_shapes=False`` leaves their OCCT solids unbuilt until ``Group.solids()``."""
     colors = {**COLORS, **(colors or {})}
     layers = layers or {}
     groups = []
-    for name, shapes, names in (
-            ("panels", planar_solids(model.panels), model.panels.names if model.panels is not None else []),
-            ("beams", planar_solids(model.beams), model.beams.names if model.beams is not None else []),
-            ("members", member_solids(model.members), model.members.names if model.members is not None else []),
-            ("nodes", node_solids(model.nodes), model.nodes.names if model.nodes is not None else [])):
-        if shapes:
-            groups.append(Group(name, shapes, color=colors[name], layer=layers.get(name, name), names=list(names)))
+    for name, obj, build in (("panels", model.panels, planar_solids), ("beams", model.beams, planar_solids),
+                             ("members", model.members, member_solids), ("nodes", model.nodes, node_solids)):
+        if obj is None or not len(obj):
+            continue
+        planar = obj if build is planar_solids else None
+        shapes = build(obj) if planar is None or planar_shapes else None
+        groups.append(Group(name, shapes, color=colors[name], layer=layers.get(name, name), names=list(obj.names),
+                            planar=planar))
     return groups
 
 
 def fabrication_model(model: FabricationModel, name: str = "fabrication", surface=None, colors=None,
-                      layers=None) -> Model:
+                      layers=None, planar_shapes: bool = True) -> Model:
     """An :class:`~cyclidic_cad.occ.export.Model` with the fabrication groups (after the
     surface groups of a :class:`~cyclidic_cad.occ.shells.NetShape` if given): what
     :func:`~cyclidic_cad.occ.step.export_step` writes and what
     ``cyclidic_cad.integrations.cadquery.assembly`` / ``...build123d.compound`` turn into a
     cadquery assembly / build123d compound tree."""
-    groups = (list(surface.groups()) if surface is not None else []) + fabrication_groups(model, colors, layers)
+    groups = (list(surface.groups()) if surface is not None else []) + fabrication_groups(model, colors, layers,
+                                                                                          planar_shapes)
     return Model(name, groups)
 
 
@@ -347,4 +352,4 @@ def export_fabrication_step(path, model: FabricationModel, name: str = "fabricat
     ``panels``, ``beams``, ``members``, ``nodes`` -> one named, coloured part per solid, each
     group on its own layer."""
     from .step import export_step
-    return export_step(path, fabrication_model(model, name, surface), unit=unit, **kw)
+    return export_step(path, fabrication_model(model, name, surface, planar_shapes=False), unit=unit, **kw)

@@ -42,7 +42,7 @@ from OCP.XCAFDoc import XCAFDoc_DocumentTool
 from OCP.XSControl import XSControl_WorkSession
 
 from .. import __version__
-from .export import _unit, as_model, atomic_path, make_document, quiet_messages, saved_static
+from .export import Model, _unit, as_model, atomic_path, make_document, quiet_messages, saved_static
 
 __all__ = ["export_step", "read_step", "check_step", "StepContents", "StepCheck", "SCHEMAS", "ORIGINATING_SYSTEM",
            "step_name_problem", "check_step_names", "step_product_names", "reader_messages"]
@@ -78,7 +78,14 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         occ_schema = SCHEMAS[schema.upper()]
     except (KeyError, AttributeError):
         raise ValueError(f"schema must be one of {sorted(SCHEMAS)}, got {schema!r}") from None
-    doc = make_document(model, unit)
+    # issue 17: groups with a planar description are written from it, after OCCT's records
+    # (cyclidic_cad.exchange.step_records); OCCT translates the others.  A model of planar
+    # groups only is translated by OCCT (its records need a root that OCCT made).
+    planar = [g for g in model.groups if g.planar is not None and not _baseline]
+    translated = [g for g in model.groups if g.planar is None or _baseline]
+    if not translated:
+        planar, translated = [], list(model.groups)
+    doc = make_document(Model(model.name, translated), unit)
     settings = {
         "write.step.schema": occ_schema,
         "write.step.unit": occ_unit,
@@ -110,6 +117,8 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
             description or f"{model.name}: " + ", ".join(g.name for g in model.groups)))
         if _baseline:
             _write_model_buffered(writer, tmp)
+        elif planar:
+            _write_model_with_records(writer, tmp, model.name, planar)
         else:
             _write_model(writer, tmp)
     return os.fspath(path)
@@ -155,6 +164,9 @@ def step_product_names(model) -> set:
     loc = TopLoc_Location()
     for g in model.groups:
         out.add(g.name)
+        if g.planar is not None:   # written from its description: one part per solid
+            out.update(g.names)
+            continue
         seen = {}
         for shape, n in zip(g.shapes, g.names):
             bare = shape.Located(loc)
@@ -196,6 +208,94 @@ def _write_model(writer, path):
     with open(path, "wb") as fh:
         if not sw.Print(fh):
             raise OSError(f"OCCT could not write {path}")
+
+
+def _context_ids(model, root_name: str):
+    """The :class:`~cyclidic_cad.exchange.step_records.StepContext` of the root assembly of a
+    translated STEP model: its product definition and shape representation, an identity
+    placement among that representation's items, and the contexts (their numbers in the model,
+    which are the ids OCCT's writer prints)."""
+    from OCP.StepGeom import StepGeom_Axis2Placement3d
+    from ..exchange.step_records import StepContext
+    roots, _, reps, _ = _product_tree(model)
+    roots = [pd for pd in roots if _product_name(pd) == root_name] or roots
+    if len(roots) != 1 or not reps.get(id(roots[0])):
+        raise RuntimeError(f"the translated STEP model has {len(roots)} root products named {root_name!r}")
+    pd = roots[0]
+    rep = reps[id(pd)][0]
+    items = rep.Items()
+    origin = None
+    for i in range(1, items.Length() + 1):
+        it = items.Value(i)
+        if isinstance(it, StepGeom_Axis2Placement3d):
+            loc = it.Location().Coordinates()
+            axis, ref = it.Axis(), it.RefDirection()
+            vals = [loc.Value(j) for j in (1, 2, 3)]
+            if axis is not None and ref is not None:
+                vals += [axis.DirectionRatios().Value(j) for j in (1, 2, 3)]
+                vals += [ref.DirectionRatios().Value(j) for j in (1, 2, 3)]
+                if vals == [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0]:   # -0.0 == 0.0
+                    origin = it
+                    break
+    if origin is None:
+        raise RuntimeError("the translated STEP model's root representation has no identity placement")
+    product = pd.Formation().OfProduct()
+    wanted = [pd, rep, origin, rep.ContextOfItems(), product.FrameOfReference().Value(1), pd.FrameOfReference()]
+    return StepContext(*_numbers(model, wanted))
+
+
+def _numbers(model, entities) -> list:
+    """The numbers (printed ids) of ``entities`` in ``model``, found by identity from the first
+    entity on (OCCT writes the root's entities first; ``Interface_InterfaceModel.Number`` gives 0
+    through OCP 7.9 for the entities of a translated model, measured)."""
+    left = {id(e): k for k, e in enumerate(entities)}
+    out = [0] * len(entities)
+    for i in range(1, model.NbEntities() + 1):
+        k = left.pop(id(model.Value(i)), None)
+        if k is not None:
+            out[k] = i
+            if not left:
+                return out
+    raise RuntimeError("entities of the root assembly are missing from the translated STEP model")
+
+
+def _write_model_with_records(writer, path, root_name: str, groups):
+    """OCCT's records of the translated model (its header and data entities, printed by OCCT
+    into the file) followed by the records of the planar ``groups`` generated from their
+    descriptions by :mod:`cyclidic_cad.exchange.step_records`, numbered after OCCT's and hung
+    under OCCT's root assembly; the file's first line and its last two are written here."""
+    from OCP.StepData import StepData_WriterLib
+    from OCP.StepRepr import StepRepr_NextAssemblyUsageOccurrence
+    from ..exchange.step_records import StepRecords, planar_part_records, presentation_records
+    model = writer.ChangeWriter().Model()
+    protocol = writer.ChangeWriter().WS().Protocol()
+    ctx = _context_ids(model, root_name)
+    n = model.NbEntities()
+    rec = StepRecords(first=n + 1)
+    occurrence = len(_typed(model, StepRepr_NextAssemblyUsageOccurrence)) + 1
+    for g in groups:
+        ids = planar_part_records(rec, ctx, g.name, g.planar, names=g.names,
+                                  color=g.color if g.color is not None else (0.8, 0.8, 0.8),
+                                  occurrence_start=occurrence)
+        occurrence += len(g) + 1
+        presentation_records(rec, ctx, ids, g.layer)
+    sw = StepData_StepWriter(model)
+    fw = sw.FloatWriter()
+    fw.SetFormat(f"%.{_REAL_DECIMALS}E", True)
+    fw.SetFormatForRange(f"%.{_REAL_DECIMALS}f", 0.1, 1000.0)
+    fw.SetZeroSuppress(False)
+    sw.SendModel(protocol, True)       # HEADER section
+    sw.SendData()
+    lib = StepData_WriterLib(protocol)
+    send = sw.SendEntity
+    for i in range(1, n + 1):
+        send(i, lib)
+    with open(path, "wb") as fh:
+        fh.write(b"ISO-10303-21;\n")
+        if not sw.Print(fh):
+            raise OSError(f"OCCT could not write {path}")
+        rec.write(fh)
+        fh.write(b"ENDSEC;\nEND-ISO-10303-21;\n")
 
 
 def _write_model_buffered(writer, path):

@@ -131,7 +131,7 @@ def _grid_net(tmp_path):
 
 def _entity_types(path):
     text = open(path, encoding="utf-8").read()
-    return sorted(re.findall(r"^#\d+ = ([A-Z_0-9]+|\()", text, re.M))
+    return sorted(re.findall(r"^#\d+\s*=\s*([A-Z_0-9]+|\()", text, re.M))
 
 
 def test_cli_jobs_one_and_two_give_the_same_model(tmp_path):
@@ -144,7 +144,11 @@ def test_cli_jobs_one_and_two_give_the_same_model(tmp_path):
     a, b = reps
     assert a["step_valid"] is True and b["step_valid"] is True
     assert a["invalid_solids"] == b["invalid_solids"] == 0
-    assert a["solid_check"]["checked"] == a["solid_check"]["total"] == a["panels"] + a["beams"] + a["members"]
+    # the OCCT-built solids (members) are checked in the build; the panels and beams, written from
+    # their descriptions, in the file: with --full-check every solid of the file is read and checked
+    assert a["solid_check"]["checked"] == a["solid_check"]["total"] == a["members"]
+    assert a["solid_check"]["from_step_records"] == ["panels", "beams"]
+    assert a["step_check"]["solids_checked"] == a["step_check"]["solids"] == a["panels"] + a["beams"] + a["members"]
     assert {k: a["solid_check"][k] for k in ("checked", "total", "invalid")} == \
         {k: b["solid_check"][k] for k in ("checked", "total", "invalid")}
     for k in ("panels", "beams", "members", "step_faces"):
@@ -153,6 +157,10 @@ def test_cli_jobs_one_and_two_give_the_same_model(tmp_path):
     assert _entity_types(tmp_path / "j1" / "cone.step") == _entity_types(tmp_path / "j2" / "cone.step")
     names = [sorted(StepStructure(tmp_path / f"j{j}" / "cone.step").product_names()) for j in (1, 2)]
     assert names[0] == names[1] and "panel_p0_u0_v0" in names[0]
+    # the records written from the descriptions are the same bytes
+    texts = [(tmp_path / f"j{j}" / "cone.step").read_bytes() for j in (1, 2)]
+    ours = [t[t.rindex(b"\n", 0, t.index(b"=PRODUCT('panels'")):] for t in texts]
+    assert ours[0] == ours[1] and len(ours[0]) > 100_000
 
 
 def test_cli_preview_writes_picture_and_report_only(tmp_path):

@@ -25,6 +25,18 @@ out = {"valid": bool(shape.isValid()), "solids": len(shape.Solids),
        "invalid_solids": sum(not s.isValid() for s in shape.Solids),
        "faces": len(shape.Faces), "surfaces": sorted({type(f.Surface).__name__ for f in shape.Faces}),
        "max_edge_tolerance": max(e.Tolerance for e in shape.Edges)}
+# the product tree: groups (App::Part) holding the named parts; merge off (docs/freecad.md)
+import FreeCAD, Import
+FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Mod/Import").SetBool("UseLinkGroup", False)
+FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Document").SetBool("DuplicateLabels", True)
+doc = FreeCAD.newDocument("d")
+Import.insert(os.environ["STEP_FILE"], doc.Name, merge=False, useLinkGroup=False)
+out["groups"] = {}
+for g in doc.Objects:
+    if g.TypeId == "App::Part" and g.InList and not g.InList[0].InList:
+        leaves = [c for c in g.Group if hasattr(c, "Shape") and not c.Shape.isNull()]
+        out["groups"][g.Label] = {"names": [c.Label for c in leaves],
+                                  "valid_solids": sum(len(c.Shape.Solids) for c in leaves if c.Shape.isValid())}
 with open(os.environ["STEP_REPORT"], "w") as fh:
     json.dump(out, fh)
 '''
@@ -51,3 +63,8 @@ def test_freecad_opens_a_lean_fabrication_file(tmp_path):
     assert r["solids"] == solids + (1 if net.mesh.is_closed else 0) and r["faces"] == faces
     assert "BSplineSurface" in r["surfaces"] and "Plane" in r["surfaces"]
     assert r["max_edge_tolerance"] <= 1e-6
+    # panels and beams are written from their descriptions (cyclidic_cad.exchange.step_records):
+    # FreeCAD 0.20 (OCCT 7.6) reads them as groups of named, valid solids
+    for g in ("panels", "beams", "members"):
+        want = list(getattr(m, g).names)
+        assert r["groups"][g]["names"] == want and r["groups"][g]["valid_solids"] == len(want)
