@@ -479,14 +479,15 @@ def _count_faces(shape) -> int:
 
 
 def _model_faces(model) -> int:
-    """Faces of every group of ``model``; a group written from its planar description (whose
-    OCCT shapes are not built) counts its face loops."""
+    """Faces of every group of ``model``; a group written from its description (whose OCCT
+    shapes are not built) counts its face loops (six per member)."""
     from OCP.BRep import BRep_Builder
     from OCP.TopoDS import TopoDS_Compound
+    from ..fabrication.solids import PlanarSolids
     n = 0
     for g in model.groups:
         if g.shapes is None:
-            n += len(g.planar.faces) * len(g)
+            n += (len(g.description.faces) if isinstance(g.description, PlanarSolids) else 6) * len(g)
         else:
             comp = TopoDS_Compound()
             B = BRep_Builder()
@@ -604,7 +605,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
         needs_occ = any(f in fmts for f in ("step", "brep", "glb", "stl"))
         report["step_valid"] = None
         if needs_occ:
-            # issue 17: panels and beams go to STEP from their descriptions; their OCCT solids are
+            # issue 17: panels, beams and members go to STEP from their descriptions; their OCCT solids are
             # built only for the formats that tessellate or copy OCCT shapes
             shapes_needed = any(f in fmts for f in ("brep", "glb", "stl"))
             model, solid_check = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs,
@@ -847,7 +848,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
             shapes = [S.planar_solid(cp.panels, i) for i in range(len(cp.panels))]
             report["openings"]["cap_panels"] = {**cp.report(), "invalid": sum(not S.is_valid(x) for x in shapes)}
             groups.append(Group("cap_panels", shapes, color=(0.60, 0.78, 0.92), names=list(cp.panels.names),
-                                planar=cp.panels))
+                                description=cp.panels))
     n_surface = len(groups)
     if fab is not None:
         from ..fabrication.model import COLORS
@@ -856,7 +857,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
         for gname, obj, fn in (("panels", fab.panels, S.planar_solid), ("beams", fab.beams, S.planar_solid),
                                ("members", fab.members, S.member_solid), ("nodes", fab.nodes, S.node_solid)):
             if obj is not None and len(obj):
-                if fn is S.planar_solid and not planar_shapes:
+                if fn is not S.node_solid and not planar_shapes:
                     planar.append((gname, obj))   # written from the description, checked in the STEP re-read
                 else:
                     items.append((gname, obj, fn))
@@ -871,7 +872,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
             with T("solid_check"):
                 pending = parallel.start_check_solids(items, jobs, full_check)
         for gname, obj in planar:
-            groups.append(Group(gname, None, color=COLORS[gname], names=list(obj.names), planar=obj))
+            groups.append(Group(gname, None, color=COLORS[gname], names=list(obj.names), description=obj))
         with T("solids"), Progress("solids", total, stream=stream) as bar:
             invalid = 0
             for gname, obj, fn in items:
@@ -880,7 +881,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
                     shapes.append(fn(obj, i))
                     bar.advance()
                 groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names),
-                                    planar=obj if fn is S.planar_solid else None))
+                                    description=obj if fn is not S.node_solid else None))
         order = {g: k for k, g in enumerate(("panels", "beams", "members", "nodes"))}
         groups[n_surface:] = sorted(groups[n_surface:], key=lambda g: order[g.name])
         if pending is None:  # one job (or little to check): the solids just built, here

@@ -31,7 +31,7 @@ these records after OCCT's own.
 >>> rec.add("VERTEX_POINT", "", Ref(10))
 11
 >>> rec.text()
-"#10=CARTESIAN_POINT('',(0.,1.5,-2.E-05));\\n#11=VERTEX_POINT('',#10);\\n"
+"#10=CARTESIAN_POINT('',(0.0,1.5,-2.E-05));\\n#11=VERTEX_POINT('',#10);\\n"
 >>> encode(["it's", Enum("T"), None, DERIVED, 3])
 "('it''s',.T.,$,*,3)"
 """
@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["StepRecords", "StepContext", "Ref", "Enum", "DERIVED", "encode", "real", "string",
-           "planar_part_records", "presentation_records", "PlanarPartIds", "entities_per_solid"]
+           "planar_part_records", "presentation_records", "group_records", "part_records", "PlanarPartIds", "entities_per_solid"]
 
 
 class Ref(int):
@@ -63,19 +63,14 @@ DERIVED = _Derived()
 
 
 def real(x: float) -> str:
-    """A STEP ``REAL``: the shortest decimal that reads back to ``x`` exactly, with the decimal
-    point and the upper-case exponent the syntax asks for (``1.``, ``-2.5E-07``)."""
+    """A STEP ``REAL``: the shortest decimal that reads back to ``x`` exactly (Python's ``repr``),
+    with the decimal point and the upper-case exponent the syntax asks for (``1.0``, ``-2.5E-07``,
+    ``1.E+16``)."""
     s = repr(float(x))
     if "e" in s:
         m, e = s.split("e")
-        if "." not in m:
-            m += "."
-        elif m.endswith(".0"):
-            m = m[:-1]
-        return m + "E" + e
-    if s.endswith(".0"):
-        return s[:-1]
-    if s in ("inf", "-inf", "nan"):
+        return (m if "." in m else m + ".") + "E" + e
+    if s[-1] in "fn":
         raise ValueError(f"a STEP real must be finite, got {x!r}")
     return s
 
@@ -353,12 +348,68 @@ def _fields(text: str, ids: list) -> list:
 
 
 def _reals(values: np.ndarray) -> list:
-    """``real`` of every value of a float array, row-major (fast path for the usual plain decimals)."""
-    out = list(map(repr, values.ravel().tolist()))
-    for i, s in enumerate(out):
-        if s[-2:] == ".0" or "e" in s or s[-1] == "f" or s[-1] == "n":
-            out[i] = real(float(s))
+    """``real`` of every value of a float array, row-major: ``repr`` except where it writes an
+    exponent (below 1e-4 or from 1e16 on in magnitude), which ``real`` puts into STEP's form."""
+    flat = np.asarray(values, dtype=float).ravel()
+    if not np.isfinite(flat).all():
+        raise ValueError("a STEP real must be finite")
+    out = list(map(repr, flat.tolist()))
+    a = np.abs(flat)
+    for i in np.nonzero(((a < 1e-4) & (a > 0)) | (a >= 1e16))[0].tolist():
+        out[i] = real(flat[i])
     return out
+
+
+def group_records(rec: StepRecords, ctx: StepContext, group: str, color, occurrence: int) -> tuple:
+    """The assembly of a group (a product under ``ctx.parent_pd`` with a shape representation
+    holding the shared origin, placed by the identity) and its presentation style: returns the ids
+    ``(product definition, shape representation, transformation, style assignment)`` its parts use."""
+    gprod = rec.add("PRODUCT", group, group, "", (Ref(ctx.product_context),))
+    gpdf = rec.add("PRODUCT_DEFINITION_FORMATION", "", "", Ref(gprod))
+    gpd = rec.add("PRODUCT_DEFINITION", "design", "", Ref(gpdf), Ref(ctx.pd_context))
+    gpds = rec.add("PRODUCT_DEFINITION_SHAPE", "", "", Ref(gpd))
+    grep = rec.add("SHAPE_REPRESENTATION", "", (Ref(ctx.origin),), Ref(ctx.geometric_context))
+    rec.add("SHAPE_DEFINITION_REPRESENTATION", Ref(gpds), Ref(grep))
+    idt = rec.add("ITEM_DEFINED_TRANSFORMATION", "", "", Ref(ctx.origin), Ref(ctx.origin))
+    gnauo = rec.add("NEXT_ASSEMBLY_USAGE_OCCURRENCE", str(occurrence), group, "", Ref(ctx.parent_pd),
+                    Ref(gpd), None)
+    gpds2 = rec.add("PRODUCT_DEFINITION_SHAPE", "Placement", "Placement of an item", Ref(gnauo))
+    grr = rec.add_complex([("REPRESENTATION_RELATIONSHIP", ("", "", Ref(grep), Ref(ctx.parent_rep))),
+                           ("REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION", (Ref(idt),)),
+                           ("SHAPE_REPRESENTATION_RELATIONSHIP", ())])
+    rec.add("CONTEXT_DEPENDENT_SHAPE_REPRESENTATION", Ref(grr), Ref(gpds2))
+    # the group's style, shared by all its parts (OCCT writes this chain once per part)
+    col = rec.add("COLOUR_RGB", "", *[float(c) for c in color])
+    fasc = rec.add("FILL_AREA_STYLE_COLOUR", "", Ref(col))
+    fas = rec.add("FILL_AREA_STYLE", "", (Ref(fasc),))
+    ssfa = rec.add("SURFACE_STYLE_FILL_AREA", Ref(fas))
+    sss = rec.add("SURFACE_SIDE_STYLE", "", (Ref(ssfa),))
+    ssu = rec.add("SURFACE_STYLE_USAGE", Enum("BOTH"), Ref(sss))
+    font = rec.add("DRAUGHTING_PRE_DEFINED_CURVE_FONT", "continuous")
+    cs = rec.add("CURVE_STYLE", "", Ref(font), Typed("POSITIVE_LENGTH_MEASURE", 0.1), Ref(col))
+    psa = rec.add("PRESENTATION_STYLE_ASSIGNMENT", (Ref(ssu), Ref(cs)))
+    return gpd, grep, idt, psa
+
+
+def part_records(rec: StepRecords, ctx: StepContext, group_ids: tuple, name: str, occurrence: int, brep: int) -> int:
+    """One named, coloured part of a group holding the solid ``brep`` (a ``MANIFOLD_SOLID_BREP``
+    id): its product structure, its placement in the group and its ``STYLED_ITEM``, the same
+    records the planar template writes per solid.  Returns the ``PRODUCT`` id."""
+    gpd, grep, idt, psa = group_ids
+    absr = rec.add("ADVANCED_BREP_SHAPE_REPRESENTATION", "", (Ref(ctx.origin), Ref(brep)), Ref(ctx.geometric_context))
+    prod = rec.add("PRODUCT", name, name, "", (Ref(ctx.product_context),))
+    pdf = rec.add("PRODUCT_DEFINITION_FORMATION", "", "", Ref(prod))
+    pd = rec.add("PRODUCT_DEFINITION", "design", "", Ref(pdf), Ref(ctx.pd_context))
+    pds = rec.add("PRODUCT_DEFINITION_SHAPE", "", "", Ref(pd))
+    rec.add("SHAPE_DEFINITION_REPRESENTATION", Ref(pds), Ref(absr))
+    nauo = rec.add("NEXT_ASSEMBLY_USAGE_OCCURRENCE", str(occurrence), name, "", Ref(gpd), Ref(pd), None)
+    pds2 = rec.add("PRODUCT_DEFINITION_SHAPE", "Placement", "Placement of an item", Ref(nauo))
+    rr = rec.add_complex([("REPRESENTATION_RELATIONSHIP", ("", "", Ref(absr), Ref(grep))),
+                          ("REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION", (Ref(idt),)),
+                          ("SHAPE_REPRESENTATION_RELATIONSHIP", ())])
+    rec.add("CONTEXT_DEPENDENT_SHAPE_REPRESENTATION", Ref(rr), Ref(pds2))
+    rec.add("STYLED_ITEM", "color", (Ref(psa),), Ref(brep))
+    return prod
 
 
 def planar_part_records(rec: StepRecords, ctx: StepContext, group: str, solids, names=None,
@@ -381,32 +432,7 @@ def planar_part_records(rec: StepRecords, ctx: StepContext, group: str, solids, 
     bad = np.nonzero(~np.isfinite(V).all(axis=(1, 2)) | ~np.isfinite(P).all(axis=(1, 2)))[0]
     if bad.size:
         raise ValueError(f"group {group!r}: solid {int(bad[0])} ({names[bad[0]]}) has a non-finite coordinate")
-    # the group's own assembly: product, definition, shape representation holding the origin,
-    # placed in the parent by the identity (the origin on both sides)
-    gprod = rec.add("PRODUCT", group, group, "", (Ref(ctx.product_context),))
-    gpdf = rec.add("PRODUCT_DEFINITION_FORMATION", "", "", Ref(gprod))
-    gpd = rec.add("PRODUCT_DEFINITION", "design", "", Ref(gpdf), Ref(ctx.pd_context))
-    gpds = rec.add("PRODUCT_DEFINITION_SHAPE", "", "", Ref(gpd))
-    grep = rec.add("SHAPE_REPRESENTATION", "", (Ref(ctx.origin),), Ref(ctx.geometric_context))
-    rec.add("SHAPE_DEFINITION_REPRESENTATION", Ref(gpds), Ref(grep))
-    idt = rec.add("ITEM_DEFINED_TRANSFORMATION", "", "", Ref(ctx.origin), Ref(ctx.origin))
-    gnauo = rec.add("NEXT_ASSEMBLY_USAGE_OCCURRENCE", str(occurrence_start), group, "", Ref(ctx.parent_pd),
-                    Ref(gpd), None)
-    gpds2 = rec.add("PRODUCT_DEFINITION_SHAPE", "Placement", "Placement of an item", Ref(gnauo))
-    grr = rec.add_complex([("REPRESENTATION_RELATIONSHIP", ("", "", Ref(grep), Ref(ctx.parent_rep))),
-                           ("REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION", (Ref(idt),)),
-                           ("SHAPE_REPRESENTATION_RELATIONSHIP", ())])
-    rec.add("CONTEXT_DEPENDENT_SHAPE_REPRESENTATION", Ref(grr), Ref(gpds2))
-    # the group's style, shared by all its parts (as OCCT writes it per part)
-    col = rec.add("COLOUR_RGB", "", *[float(c) for c in color])
-    fasc = rec.add("FILL_AREA_STYLE_COLOUR", "", Ref(col))
-    fas = rec.add("FILL_AREA_STYLE", "", (Ref(fasc),))
-    ssfa = rec.add("SURFACE_STYLE_FILL_AREA", Ref(fas))
-    sss = rec.add("SURFACE_SIDE_STYLE", "", (Ref(ssfa),))
-    ssu = rec.add("SURFACE_STYLE_USAGE", Enum("BOTH"), Ref(sss))
-    font = rec.add("DRAUGHTING_PRE_DEFINED_CURVE_FONT", "continuous")
-    cs = rec.add("CURVE_STYLE", "", Ref(font), Typed("POSITIVE_LENGTH_MEASURE", 0.1), Ref(col))
-    psa = rec.add("PRESENTATION_STYLE_ASSIGNMENT", (Ref(ssu), Ref(cs)))
+    gpd, grep, idt, psa = group_records(rec, ctx, group, color, occurrence_start)
     if k == 0:
         empty = np.zeros(0, dtype=int)
         return PlanarPartIds(empty, empty, empty, gpd, grep)

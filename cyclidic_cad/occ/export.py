@@ -58,11 +58,13 @@ class Group:
     build123d objects); ``names``: one per shape (default ``"<name> <i>"``); ``color``: RGB in
     ``[0, 1]``; ``layer``: STEP layer name (default: the group's name).
 
-    ``planar``: the kernel-neutral description of the group's solids, a
-    :class:`~cyclidic_cad.fabrication.solids.PlanarSolids` (panels, beams).  :func:`export_step`
-    then writes the group's solids from it (:mod:`cyclidic_cad.exchange.step_records`) instead of
-    translating OCCT shapes, and ``shapes`` may be None: :meth:`solids` builds them (once, with
-    :func:`cyclidic_cad.occ.solids.planar_solids`) for the exporters that need OCCT shapes.
+    ``description``: the kernel-neutral description of the group's solids, a
+    :class:`~cyclidic_cad.fabrication.solids.PlanarSolids` (panels, beams) or a
+    :class:`~cyclidic_cad.fabrication.solids.MemberSet`.  :func:`export_step` then writes the
+    group's solids from it (:mod:`cyclidic_cad.exchange.step_records`,
+    :mod:`cyclidic_cad.exchange.step_members`) instead of translating OCCT shapes, and ``shapes``
+    may be None: :meth:`solids` builds them (once, with :mod:`cyclidic_cad.occ.solids`) for the
+    exporters that need OCCT shapes.
     """
 
     name: str
@@ -70,26 +72,26 @@ class Group:
     color: tuple | None = None
     layer: str | None = None
     names: list | None = None
-    planar: object = None
+    description: object = None
 
     def __post_init__(self):
         if self.shapes is None:
-            if self.planar is None:
-                raise ValueError(f"group {self.name!r}: shapes or a planar description are needed")
+            if self.description is None:
+                raise ValueError(f"group {self.name!r}: shapes or a description are needed")
             if self.names is None:
-                self.names = list(self.planar.names)
+                self.names = list(self.description.names)
         else:
             if isinstance(self.shapes, TopoDS_Shape) or hasattr(self.shapes, "wrapped"):
                 self.shapes = [self.shapes]
             self.shapes = [_unwrap(s) for s in self.shapes]
-        count = len(self.planar) if self.shapes is None else len(self.shapes)
+        count = len(self.description) if self.shapes is None else len(self.shapes)
         if self.names is None:
             self.names = [self.name if count == 1 else f"{self.name} {i}" for i in range(count)]
         self.names = [str(n) for n in self.names]
         if len(self.names) != count:
             raise ValueError(f"group {self.name!r}: {len(self.names)} names for {count} shapes")
-        if self.planar is not None and len(self.planar) != count:
-            raise ValueError(f"group {self.name!r}: a planar description of {len(self.planar)} solids "
+        if self.description is not None and len(self.description) != count:
+            raise ValueError(f"group {self.name!r}: a description of {len(self.description)} solids "
                              f"for {count} shapes")
         if self.color is not None:
             c = tuple(float(x) for x in self.color)
@@ -103,10 +105,12 @@ class Group:
         return len(self.names)
 
     def solids(self) -> list:
-        """The group's OCCT shapes (built from :attr:`planar` on first use if none were given)."""
+        """The group's OCCT shapes (built from :attr:`description` on first use if none were given)."""
         if self.shapes is None:
-            from .solids import planar_solids
-            self.shapes = planar_solids(self.planar)
+            from ..fabrication.solids import MemberSet
+            from .solids import member_solids, planar_solids
+            build = member_solids if isinstance(self.description, MemberSet) else planar_solids
+            self.shapes = build(self.description)
         return self.shapes
 
 

@@ -316,9 +316,9 @@ def face_types(shape) -> list:
 def fabrication_groups(model: FabricationModel, colors: dict | None = None, layers: dict | None = None,
                        planar_shapes: bool = True) -> list:
     """The ``panels``, ``beams``, ``members`` and ``nodes`` groups (those the model has) with
-    their stable names, colours and layers.  The panel and beam groups carry their
-    :class:`~cyclidic_cad.fabrication.solids.PlanarSolids` (``Group.planar``: STEP writes them
-    from it); ``planar_shapes=False`` leaves their OCCT solids unbuilt until ``Group.solids()``."""
+    their stable names, colours and layers.  The panel, beam and member groups carry their
+    kernel-neutral descriptions (``Group.description``: STEP writes them from it);
+    ``planar_shapes=False`` leaves their OCCT solids unbuilt until ``Group.solids()``."""
     colors = {**COLORS, **(colors or {})}
     layers = layers or {}
     groups = []
@@ -326,10 +326,10 @@ def fabrication_groups(model: FabricationModel, colors: dict | None = None, laye
                              ("members", model.members, member_solids), ("nodes", model.nodes, node_solids)):
         if obj is None or not len(obj):
             continue
-        planar = obj if build is planar_solids else None
-        shapes = build(obj) if planar is None or planar_shapes else None
+        described = obj if build is not node_solids else None
+        shapes = build(obj) if described is None or planar_shapes else None
         groups.append(Group(name, shapes, color=colors[name], layer=layers.get(name, name), names=list(obj.names),
-                            planar=planar))
+                            description=described))
     return groups
 
 

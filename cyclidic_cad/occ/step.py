@@ -78,11 +78,12 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         occ_schema = SCHEMAS[schema.upper()]
     except (KeyError, AttributeError):
         raise ValueError(f"schema must be one of {sorted(SCHEMAS)}, got {schema!r}") from None
-    # issue 17: groups with a planar description are written from it, after OCCT's records
-    # (cyclidic_cad.exchange.step_records); OCCT translates the others.  A model of planar
-    # groups only is translated by OCCT (its records need a root that OCCT made).
-    planar = [g for g in model.groups if g.planar is not None and not _baseline]
-    translated = [g for g in model.groups if g.planar is None or _baseline]
+    # issue 17: groups with a description (panels, beams, members) are written from it, after
+    # OCCT's records (cyclidic_cad.exchange.step_records, .step_members); OCCT translates the
+    # others.  A model of described groups only is translated by OCCT (the records hang from a
+    # root that OCCT made).
+    planar = [g for g in model.groups if g.description is not None and not _baseline]
+    translated = [g for g in model.groups if g.description is None or _baseline]
     if not translated:
         planar, translated = [], list(model.groups)
     doc = make_document(Model(model.name, translated), unit)
@@ -164,7 +165,7 @@ def step_product_names(model) -> set:
     loc = TopLoc_Location()
     for g in model.groups:
         out.add(g.name)
-        if g.planar is not None:   # written from its description: one part per solid
+        if g.description is not None:   # written from its description: one part per solid
             out.update(g.names)
             continue
         seen = {}
@@ -266,7 +267,9 @@ def _write_model_with_records(writer, path, root_name: str, groups):
     under OCCT's root assembly; the file's first line and its last two are written here."""
     from OCP.StepData import StepData_WriterLib
     from OCP.StepRepr import StepRepr_NextAssemblyUsageOccurrence
+    from ..exchange.step_members import member_part_records
     from ..exchange.step_records import StepRecords, planar_part_records, presentation_records
+    from ..fabrication.solids import MemberSet
     model = writer.ChangeWriter().Model()
     protocol = writer.ChangeWriter().WS().Protocol()
     ctx = _context_ids(model, root_name)
@@ -274,7 +277,8 @@ def _write_model_with_records(writer, path, root_name: str, groups):
     rec = StepRecords(first=n + 1)
     occurrence = len(_typed(model, StepRepr_NextAssemblyUsageOccurrence)) + 1
     for g in groups:
-        ids = planar_part_records(rec, ctx, g.name, g.planar, names=g.names,
+        write = member_part_records if isinstance(g.description, MemberSet) else planar_part_records
+        ids = write(rec, ctx, g.name, g.description, names=g.names,
                                   color=g.color if g.color is not None else (0.8, 0.8, 0.8),
                                   occurrence_start=occurrence)
         occurrence += len(g) + 1

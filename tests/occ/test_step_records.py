@@ -98,7 +98,7 @@ def test_boxes_read_back_exactly_with_names_colours_and_layers(tmp_path):
     dims = np.array([[1.0, 2.0, 3.0], [0.25, 0.5, 4.0], [3.0, 0.125, 0.75]])
     planar = boxes(dims, origin=(10.0, -3.0, 7.5))
     res = build_shell(nets.creased_random())
-    model = Model("pavilion", res.groups() + [Group("panels", None, color=(0.2, 0.4, 0.6), planar=planar,
+    model = Model("pavilion", res.groups() + [Group("panels", None, color=(0.2, 0.4, 0.6), description=planar,
                                                      names=["P0", "Bé ✓ 1", "P'2"], layer="glass")])
     path = export_step(tmp_path / "p.step", model)
     groups, layers = xcaf(path)
@@ -116,24 +116,38 @@ def test_boxes_read_back_exactly_with_names_colours_and_layers(tmp_path):
     assert read_step(path).groups["panels"][1][0] == "Bé ✓ 1"
 
 
-def test_the_same_parts_as_occts_translation(tmp_path):
+def _cone_net():
+    from cyclidic_cad import CyclidicNet, primitives
+    return CyclidicNet.natural(primitives.cone(r0=10.0, r1=4.0, height=8.0, nu=6, nv=3, u_range=(0.0, np.pi)))
+
+
+@pytest.mark.parametrize("case", ["crease", "cone"])
+def test_the_same_parts_as_occts_translation(tmp_path, case):
+    """Panels, beams and members (revolved on cones, cylinders and planes; prisms on the cone's
+    straight generators) from their descriptions: valid, the volumes and face types of OCCT's."""
     from tests.fabrication.nets import nets as fab_nets
-    net = fab_nets()["crease"]
-    fab = fabricate(net, FabricationSpec(counts=2, members=True, nodes="net", beam_height=0.05, beam_width=0.01))
+    net = fab_nets()["crease"] if case == "crease" else _cone_net()
+    k = 1.0 if case == "crease" else 20.0
+    fab = fabricate(net, FabricationSpec(counts=2, members=True, nodes="net", beam_height=0.05 * k,
+                                         beam_width=0.01 * k))
     fast = S.export_fabrication_step(tmp_path / "a.step", fab, "pavilion", surface=build_shell(net))
     model = S.fabrication_model(fab, "pavilion", surface=build_shell(net))
     slow = export_step(tmp_path / "b.step", Model("pavilion", [
         Group(g.name, g.solids(), color=g.color, layer=g.layer, names=g.names) for g in model.groups]))
     a, b = xcaf(fast)[0], xcaf(slow)[0]
     # OCCT's groups first, then the ones written from descriptions (their occurrences follow OCCT's)
-    assert list(a) == ["surface", "creases", "members", "nodes", "panels", "beams"]
-    assert list(b) == ["surface", "creases", "panels", "beams", "members", "nodes"]
-    for g in ("panels", "beams"):
+    occt = [g for g in ("surface", "creases", "nodes") if g in b]
+    assert list(a) == occt + ["panels", "beams", "members"]
+    assert list(b) == occt[:-1] + ["panels", "beams", "members", "nodes"]
+    for g in ("panels", "beams", "members"):
         assert [n for n, _, _ in a[g]] == [n for n, _, _ in b[g]] == list(getattr(fab, g).names)
         assert all(BRepCheck_Analyzer(s).IsValid() for _, _, s in a[g])
         va = np.array([volume(s) for _, _, s in a[g]])
         vb = np.array([volume(s) for _, _, s in b[g]])
-        assert np.allclose(va, vb, rtol=1e-10) and np.allclose(va, getattr(fab, g).volumes(), rtol=1e-10)
+        assert np.allclose(va, vb, rtol=1e-10)
+        assert [sorted(S.face_types(s)) for _, _, s in a[g]] == [sorted(S.face_types(s)) for _, _, s in b[g]]
+        if g != "members":
+            assert np.allclose(va, getattr(fab, g).volumes(), rtol=1e-10)
         assert np.allclose([c for _, c, _ in a[g]], [c for _, c, _ in b[g]], atol=1e-9)
     import os
     assert os.path.getsize(fast) < 0.75 * os.path.getsize(slow)
