@@ -612,15 +612,21 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                                             opts.full_check, src.regions, planar_shapes=shapes_needed)
             if "step" in fmts:
                 from ..occ import export_step
+                manifest: dict = {}
+                if opts.check_step:
+                    checker = _StepCheck()
                 with T("step"), status("writing STEP", progress_stream):
-                    export_step(path("step"), model, unit=out_unit, name=name)
+                    export_step(path("step"), model, unit=out_unit, name=name, manifest=manifest)
                 written.append("step")
                 if opts.check_step:  # re-read in a second process while the other files are written
                     from ..occ.step import step_product_names
                     with open(os.path.join(tmp, "names.json"), "w", encoding="utf-8") as fh:
                         json.dump(sorted(step_product_names(model)), fh)
-                    checker = _StepCheck(path("step"), _model_faces(model), len(net.patches),
-                                         os.path.join(tmp, "names.json"), full=opts.full_check)
+                    with open(os.path.join(tmp, "manifest.json"), "w", encoding="utf-8") as fh:
+                        json.dump(manifest, fh)
+                    checker.go(path("step"), _model_faces(model), len(net.patches),
+                               os.path.join(tmp, "names.json"), full=opts.full_check,
+                               manifest=None if opts.full_check else os.path.join(tmp, "manifest.json"))
                 report["step_bytes"] = os.path.getsize(path("step"))
             if solid_check is not None:  # the workers checked solids while the STEP file was written
                 solid_check()
@@ -904,18 +910,25 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
 
 
 class _StepCheck:
-    """:mod:`cyclidic_cad.cli.stepcheck` on a file, in a child process."""
+    """:mod:`cyclidic_cad.cli.stepcheck` in a child process, started before the file is written
+    (it imports numpy and OCCT, about 0.7 s here, while the build writes) and told which file to
+    check by :meth:`go`."""
 
-    def __init__(self, path, expected_faces: int, surface_faces: int, names_file: str | None = None,
-                 full: bool = False):
+    def __init__(self):
         import subprocess
         import sys
-        self.expected = int(expected_faces)
-        self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", path, str(int(surface_faces))]
-                                     + ([names_file] if names_file else ["-"]) + (["--full"] if full else []),
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", "--stdin"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                      preexec_fn=child_dies_with_parent,
                                      cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+
+    def go(self, path, expected_faces: int, surface_faces: int, names_file: str | None = None,
+           full: bool = False, manifest: str | None = None):
+        self.expected = int(expected_faces)
+        args = [path, str(int(surface_faces)), names_file or "-"] + (["--full"] if full else []) \
+            + ([f"--manifest={manifest}"] if manifest else [])
+        self.proc.stdin.write(json.dumps(args) + "\n")
+        self.proc.stdin.flush()   # communicate() closes it
 
     def result(self):
         out, err = self.proc.communicate()

@@ -1,17 +1,21 @@
 """Re-read a written STEP file and say whether it is sound, at a fraction of the cost of writing it.
 
-:func:`check_structure` (the build's check, issue 17): a structural parse of the whole file in
-numpy (:class:`StepStructure`: header and trailer, every entity ``#id = ...;`` with a unique id and
-one terminating ``;``, parentheses balanced in each, every reference outside string literals
-resolving, the ``ADVANCED_FACE`` count, the product names), then OCCT's reader and
-``BRepCheck_Analyzer`` on a file holding, verbatim, only the entities of the surface (the shell
-models of the B-spline faces: its face count must be the number of patches) and of a sample of
-the solids (:func:`sample_rule`: :data:`SAMPLE_SOLIDS` evenly spaced in the file's order, first
-and last included); ``--full``: every solid.  About 6 s of CPU for a 146 MB, 2.2-million-entity
-file here, where OCCT's own parse alone takes 8.5 s.  :func:`check_step` is the previous check
-(OCCT parses the whole file and transfers the ``surface`` group).
+:func:`check_structure` (the build's check, issue 17).  By default, with the writer's manifest
+(:func:`cyclidic_cad.occ.step.export_step` ``manifest=``): every byte of the file (its length and
+CRC-32 against those of the bytes the writers handed to it), the product names and the
+``ADVANCED_FACE`` count over the whole file, then a structural parse in numpy
+(:class:`StepStructure`: header and trailer, every entity ``#id = ...;`` with a unique id and one
+terminating ``;``, parentheses balanced in each, every reference outside string literals
+resolving) and OCCT's reader with ``BRepCheck_Analyzer`` on the file without the unsampled solids
+that were written from descriptions (16 per group, evenly spaced, are kept): the surface (the
+shell models of the B-spline faces: its face count must be the number of patches) and
+:data:`SAMPLE_SOLIDS` of the kept solids (:func:`sample_rule`).  ``--full`` (the build's
+``--full-check``): the structural parse of the whole file and every solid.  :func:`check_step`
+is the older check (OCCT parses the whole file and transfers the ``surface`` group).
 
-Run as ``python -m cyclidic_cad.cli.stepcheck FILE SURFACE_FACES [NAMES.json|-] [--full]`` it
+Run as ``python -m cyclidic_cad.cli.stepcheck FILE SURFACE_FACES [NAMES.json|-] [--full]
+[--manifest=MANIFEST.json]`` (or with ``--stdin`` alone: those arguments as one JSON list on the
+first line of standard input, read after the imports) it
 prints one JSON line ``{"read": bool, "valid": bool, "faces": int, "surface_faces": int,
 "solids": int, "solids_checked": int, "syntax": [...], "names_missing": [...],
 "names_unexpected": [...]}``: the build runs it in a second process while it writes the other
@@ -21,7 +25,9 @@ formats.  ``valid`` also needs no structural problem and no message of OCCT's re
 from __future__ import annotations
 
 import json
+import re
 import sys
+import zlib
 
 import numpy as np
 
@@ -63,8 +69,12 @@ class StepStructure:
     ``closure(indices)``: every entity they reach; ``text(indices)``: their text, verbatim."""
 
     def __init__(self, path):
-        with open(path, "rb") as fh:
-            self.raw = raw = fh.read()
+        """``path``: a file, or the bytes of one."""
+        if isinstance(path, (bytes, bytearray)):
+            self.raw = raw = bytes(path)
+        else:
+            with open(path, "rb") as fh:
+                self.raw = raw = fh.read()
         d = self.data = np.frombuffer(raw, dtype=np.uint8)
         self.problems = problems = []
         if not raw.startswith(b"ISO-10303-21;"):
@@ -217,39 +227,68 @@ def _surface_roots(st: StepStructure) -> np.ndarray:
 def sample_rule(n: int, k: int = SAMPLE_SOLIDS) -> np.ndarray:
     """Ranks ``0..n-1`` of the solids the default check looks at: ``k`` evenly spaced ones
     (``round(i (n - 1) / (k - 1))``), so the first and the last; all of them when ``n <= k``."""
-    if n <= k:
-        return np.arange(n)
-    return np.unique(np.round(np.arange(k) * (n - 1) / (k - 1)).astype(np.int64))
+    from ..exchange.step_records import sample_rule as rule
+    return rule(n, k)
+
+
+_PRODUCT = re.compile(rb"PRODUCT\s*\(\s*'((?:[^']|'')*)'", re.S)
 
 
 def check_structure(path, surface_faces: int | None = None, names=None, sample: int | None = SAMPLE_SOLIDS,
-                    workdir=None) -> dict:
+                    workdir=None, manifest: dict | None = None) -> dict:
     """The default check of a written STEP file: :class:`StepStructure` over the whole file
     (syntax, references, termination, ``ADVANCED_FACE`` count, product names), then OCCT
     (``STEPControl_Reader`` and ``BRepCheck_Analyzer``) on a file holding, verbatim, only the
     entities of the surface (every B-spline face's shell model) and of a sample of the solids
-    (:func:`sample_rule`; ``sample=None``: every solid).  Same keys as :func:`check_step`."""
+    (:func:`sample_rule`; ``sample=None``: every solid).  Same keys as :func:`check_step`.
+
+    ``manifest`` (what :func:`cyclidic_cad.occ.step.export_step` reports about the file it
+    wrote): the file must have exactly the ``bytes`` and ``crc32`` written; the product names and
+    the ``ADVANCED_FACE`` count are taken over the whole file, and the structural parse and OCCT
+    read only the ``keep`` byte ranges (the file without the unsampled solids written from
+    descriptions and their groups' lists of parts: those solids come from the same template or
+    routine as the sampled ones)."""
     import os
     import tempfile
     out = {"read": False, "valid": False, "faces": 0, "surface_faces": 0, "syntax": [], "names_missing": [],
            "names_unexpected": [], "solids_checked": 0, "solids": 0}
     try:
-        st = StepStructure(path)
+        if manifest is None:
+            st = StepStructure(path)
+        else:
+            with open(path, "rb") as fh:
+                raw = fh.read()
+            out["read"] = True
+            if len(raw) != int(manifest["bytes"]) or zlib.crc32(raw) != int(manifest["crc32"]):
+                out["syntax"] = [f"fail: the file holds {len(raw)} bytes with CRC-32 {zlib.crc32(raw)}, "
+                                 f"{manifest['bytes']} bytes with CRC-32 {manifest['crc32']} were written"]
+                return out
+            st = StepStructure(b"".join(raw[int(a):int(b)] for a, b in manifest["keep"]))
     except OSError as err:
         out["syntax"] = [f"fail: {err}"]
         return out
     out["read"] = True
     out["syntax"] = [f"fail: {p}" for p in st.problems][:10]
-    out["faces"] = st.count("ADVANCED_FACE")
+    if manifest is None:
+        out["faces"] = st.count("ADVANCED_FACE")
+        have = st.product_names() if names is not None else []
+        all_solids = None
+    else:
+        # both writers put the parenthesis right after the type name
+        out["faces"] = raw.count(b"ADVANCED_FACE(")
+        have = [_decode(m) for m in _PRODUCT.findall(raw)] if names is not None else []
+        all_solids = raw.count(b"MANIFOLD_SOLID_BREP(")
     if names is not None:
-        have, want = set(st.product_names()), {str(n) for n in names}
+        have, want = set(have), {str(n) for n in names}
         out["names_missing"], out["names_unexpected"] = sorted(want - have)[:10], sorted(have - want)[:10]
     if st.problems:
         return out
     surf = _surface_roots(st)
     solids = np.setdiff1d(st.types("MANIFOLD_SOLID_BREP"), surf)
     picked = solids if sample is None else solids[sample_rule(len(solids), sample)]
-    out["solids"], out["solids_checked"] = int(len(solids)), int(len(picked))
+    out["solids"] = int(len(solids)) if all_solids is None else int(all_solids - np.isin(
+        surf, st.types("MANIFOLD_SOLID_BREP")).sum())
+    out["solids_checked"] = int(len(picked))
     seeds = np.union1d(surf, picked)
     keep = st.closure(seeds)
     out["surface_faces"] = int(np.isin(st.closure(surf), st.types("ADVANCED_FACE")).sum()) if len(surf) else 0
@@ -283,11 +322,23 @@ def check_structure(path, surface_faces: int | None = None, names=None, sample: 
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--full"]
+    argv = sys.argv[1:]
+    if argv == ["--stdin"]:   # started early by the build: import what the check needs, then wait
+        import OCP.BRepCheck  # noqa: F401
+        import OCP.STEPControl  # noqa: F401
+        from ..occ import step as _step  # noqa: F401
+        argv = json.loads(sys.stdin.readline())
+    flags = [a for a in argv if a.startswith("--")]
+    args = [a for a in argv if not a.startswith("--")]
     n = int(args[1]) if len(args) > 1 and args[1] != "-" else None
-    names = None
+    names = manifest = None
     if len(args) > 2 and args[2] != "-":
         with open(args[2], encoding="utf-8") as fh:
             names = json.load(fh)
-    res = check_structure(args[0], n, names, sample=None if "--full" in sys.argv[1:] else SAMPLE_SOLIDS)
+    for f in flags:
+        if f.startswith("--manifest="):
+            with open(f.split("=", 1)[1], encoding="utf-8") as fh:
+                manifest = json.load(fh)
+    res = check_structure(args[0], n, names, sample=None if "--full" in flags else SAMPLE_SOLIDS,
+                          manifest=manifest)
     sys.stdout.write(json.dumps(res) + "\n")

@@ -286,9 +286,10 @@ def member_part_records(rec: StepRecords, ctx: StepContext, group: str, members,
     breps, styled, products = [], [], []
     for i, name in enumerate(names):
         brep = write(i)
-        rec.extend("".join(w.out))
-        w.out.clear()
+        mark = rec.mark()
         products.append(part_records(rec, ctx, gids, name, occurrence_start + 1 + i, brep))
+        rec.tag_since(mark, ("solid", group, i), before="".join(w.out))   # the B-rep and its part: one run
+        w.out.clear()
         breps.append(brep)
         styled.append(rec.next - 1)
     return PlanarPartIds(np.array(breps, dtype=int), np.array(styled, dtype=int), np.array(products, dtype=int),

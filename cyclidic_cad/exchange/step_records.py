@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["StepRecords", "StepContext", "Ref", "Enum", "DERIVED", "encode", "real", "string",
-           "planar_part_records", "presentation_records", "group_records", "part_records", "PlanarPartIds", "entities_per_solid"]
+           "planar_part_records", "presentation_records", "group_records", "part_records", "sample_rule", "PlanarPartIds", "entities_per_solid"]
 
 
 class Ref(int):
@@ -134,18 +134,23 @@ class Typed:
 
 class StepRecords:
     """Data-section records numbered from ``first``; :meth:`text` is their Part 21 text, one
-    record per line."""
+    record per line.  Records added with a ``tag`` (a solid's: ``("solid", group, index)``, a
+    group's presentation: ``("presentation", group)``) can be told apart in the written bytes
+    (:meth:`write` returns where each tagged run went), so that a check can re-read a stated
+    sample of them."""
 
     def __init__(self, first: int = 1):
         self.first = int(first)
         self.next = int(first)
         self._chunks: list = []
+        self._tags: list = []
 
     def add(self, type_: str, *params) -> int:
         """Entity ``TYPE(params)``; returns its id."""
         i = self.next
         self.next += 1
         self._chunks.append("#%d=%s%s;\n" % (i, type_, encode(list(params))))
+        self._tags.append(None)
         return i
 
     def add_complex(self, parts) -> int:
@@ -155,6 +160,7 @@ class StepRecords:
         self.next += 1
         body = "".join(t + encode(list(ps)) for t, ps in parts)
         self._chunks.append("#%d=(%s);\n" % (i, body))
+        self._tags.append(None)
         return i
 
     def reserve(self, n: int) -> int:
@@ -163,9 +169,20 @@ class StepRecords:
         self.next += int(n)
         return i
 
-    def extend(self, text: str) -> None:
-        """Records already encoded (by :func:`planar_part_records`) on ids from :meth:`reserve`."""
+    def extend(self, text: str, tag=None) -> None:
+        """Records already encoded (on ids from :meth:`reserve` or :meth:`add`), with a tag."""
         self._chunks.append(text)
+        self._tags.append(tag)
+
+    def mark(self) -> int:
+        """A position in the records, for :meth:`tag_since`."""
+        return len(self._chunks)
+
+    def tag_since(self, mark: int, tag, before: str = "") -> None:
+        """Join the records added since ``mark`` (after the text ``before``) into one run tagged ``tag``."""
+        text = before + "".join(self._chunks[mark:])
+        del self._chunks[mark:], self._tags[mark:]
+        self.extend(text, tag)
 
     def __len__(self) -> int:
         return self.next - self.first
@@ -173,14 +190,22 @@ class StepRecords:
     def text(self) -> str:
         return "".join(self._chunks)
 
-    def write(self, fh) -> int:
-        """Write the records to a binary file object; returns the number of bytes."""
-        n = 0
-        for c in self._chunks:
+    def write(self, fh, keep=None) -> list:
+        """Write the records to a binary file object.  ``keep(tag)`` -> bool: returns the byte
+        ranges ``[(start, end), ...]`` (from the first record's first byte, contiguous runs
+        merged) of the untagged records and of the tagged ones ``keep`` accepts."""
+        pos, ranges = 0, []
+        for c, tag in zip(self._chunks, self._tags):
             b = c.encode("ascii")
             fh.write(b)
-            n += len(b)
-        return n
+            end = pos + len(b)
+            if tag is None or (keep is not None and keep(tag)):
+                if ranges and ranges[-1][1] == pos:
+                    ranges[-1][1] = end
+                else:
+                    ranges.append([pos, end])
+            pos = end
+        return [tuple(r) for r in ranges]
 
 
 @dataclass(frozen=True)
@@ -211,6 +236,18 @@ class PlanarPartIds:
     products: np.ndarray
     group_pd: int
     group_rep: int
+
+
+def sample_rule(n: int, k: int) -> np.ndarray:
+    """Ranks ``0..n-1`` of ``k`` evenly spaced items (``round(i (n - 1) / (k - 1))``), so the first
+    and the last; all of them when ``n <= k``.
+
+    >>> sample_rule(10, 4).tolist(), sample_rule(3, 4).tolist()
+    ([0, 3, 6, 9], [0, 1, 2])
+    """
+    if n <= k:
+        return np.arange(n)
+    return np.unique(np.round(np.arange(k) * (n - 1) / (k - 1)).astype(np.int64))
 
 
 def _topology(faces):
@@ -477,30 +514,31 @@ def planar_part_records(rec: StepRecords, ctx: StepContext, group: str, solids, 
             cols[:, c] = names_s
         else:
             cols[:, c] = occ
-    rec.extend("".join(text % tuple(row) for row in cols.tolist()))
+    for i, row in enumerate(cols.tolist()):
+        rec.extend(text % tuple(row), ("solid", group, i))
     return PlanarPartIds(starts + where["brep"], starts + where["styled"], starts + where["product"], gpd, grep)
 
 
 def _ref_list(ids) -> str:
     """``(#a,#b,...)`` with a line break every 12 references (readers take any line length; this
-    keeps the text readable)."""
+    keeps the text readable), continuation lines indented (a line starting ``#`` starts a record)."""
     ids = [int(i) for i in ids]
     rows = [",".join("#%d" % i for i in ids[j:j + 12]) for j in range(0, len(ids), 12)]
-    return "(" + ",\n".join(rows) + ")"
+    return "(" + ",\n  ".join(rows) + ")"
 
 
-def presentation_records(rec: StepRecords, ctx: StepContext, parts: PlanarPartIds, layer: str) -> None:
+def presentation_records(rec: StepRecords, ctx: StepContext, parts: PlanarPartIds, layer: str,
+                         group: str = "") -> None:
     """The group's product category (``'part'``), its presentation representation listing the
     parts' ``STYLED_ITEM`` s (their colour) and its ``PRESENTATION_LAYER_ASSIGNMENT`` ``layer``
-    listing their solids."""
-    rec.reserve(0)
+    listing their solids (tagged ``("presentation", group)``: they list every part)."""
     i = rec.reserve(3)
-    prods = list(parts.products)
-    rec.extend("#%d=PRODUCT_RELATED_PRODUCT_CATEGORY('part',$,%s);\n" % (i, _ref_list(prods)))
+    tag = ("presentation", group)
+    rec.extend("#%d=PRODUCT_RELATED_PRODUCT_CATEGORY('part',$,%s);\n" % (i, _ref_list(parts.products)), tag)
     if len(parts.styled):
         rec.extend("#%d=MECHANICAL_DESIGN_GEOMETRIC_PRESENTATION_REPRESENTATION('',%s,#%d);\n"
-                   % (i + 1, _ref_list(parts.styled), ctx.geometric_context))
+                   % (i + 1, _ref_list(parts.styled), ctx.geometric_context), tag)
         rec.extend("#%d=PRESENTATION_LAYER_ASSIGNMENT(%s,'visible',%s);\n" % (i + 2, string(layer),
-                                                                             _ref_list(parts.breps)))
+                                                                             _ref_list(parts.breps)), tag)
     else:
         rec.next -= 2

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import io
 import os
+import zlib
 from dataclasses import dataclass, field
 
 from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
@@ -47,6 +48,8 @@ from .export import Model, _unit, as_model, atomic_path, make_document, quiet_me
 __all__ = ["export_step", "read_step", "check_step", "StepContents", "StepCheck", "SCHEMAS", "ORIGINATING_SYSTEM",
            "step_name_problem", "check_step_names", "step_product_names", "reader_messages"]
 
+#: solids of each group written from a description that a default check re-reads (manifest ``keep``)
+SAMPLE_PER_GROUP = 16
 #: user-facing schema names -> OCCT ``write.step.schema`` values
 SCHEMAS = {"AP214": "AP214IS", "AP242": "AP242DIS", "AP203": "AP203"}
 ORIGINATING_SYSTEM = f"cyclidic_cad {__version__}"
@@ -54,7 +57,7 @@ ORIGINATING_SYSTEM = f"cyclidic_cad {__version__}"
 
 def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", name: str | None = None,
                 author: str = "", organization: str = "", description: str | None = None,
-                pcurves: bool = False, _baseline: bool = False) -> str:
+                pcurves: bool = False, manifest: dict | None = None, _baseline: bool = False) -> str:
     """Write a STEP file through XCAF and return its path.
 
     ``model_or_groups``: a :class:`~cyclidic_cad.occ.export.Model`, a :class:`NetShape`, a list
@@ -70,6 +73,13 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
     lines in the patches' parameter squares, measured deviation ~1e-15 of the model size).
     ``_baseline=True`` is the previous writer (pcurves, OCCT's layer pass, text buffered in
     memory), kept for ``bench/bench_step.py``.
+
+    ``manifest``: a dict to fill with what a check needs to re-read the file cheaply
+    (:func:`cyclidic_cad.cli.stepcheck.check_structure`): ``bytes`` and ``crc32`` of every byte
+    handed to the file, and ``keep``, the byte ranges of a file holding everything but the
+    unsampled solids written from descriptions (:func:`~cyclidic_cad.exchange.step_records.sample_rule`,
+    :data:`SAMPLE_PER_GROUP` per group, first and last included) and their groups' presentation
+    records (which list every part).
     """
     model = as_model(model_or_groups, name)
     check_step_names(model)
@@ -119,9 +129,11 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         if _baseline:
             _write_model_buffered(writer, tmp)
         elif planar:
-            _write_model_with_records(writer, tmp, model.name, planar)
+            info = _write_model_with_records(writer, tmp, model.name, planar)
         else:
-            _write_model(writer, tmp)
+            info = _write_model(writer, tmp)
+        if manifest is not None and not _baseline:
+            manifest.update(info)
     return os.fspath(path)
 
 
@@ -200,15 +212,33 @@ def _step_writer(writer, zero_suppress: bool = False):
     return sw
 
 
-def _write_model(writer, path):
+class _Tally:
+    """A binary file that counts and CRC-32s the bytes written through it."""
+
+    def __init__(self, fh):
+        self.fh, self.bytes, self.crc32 = fh, 0, 0
+
+    def write(self, b):
+        self.bytes += len(b)
+        self.crc32 = zlib.crc32(b, self.crc32)
+        return self.fh.write(b)
+
+    def flush(self):
+        self.fh.flush()
+
+
+def _write_model(writer, path) -> dict:
     """Write the translated STEP model of ``writer`` to ``path``: exactly the text OCCT's
     ``StepData_StepWriter.Print`` makes, printed by OCCT straight into the open file (OCP's
     stream adapter hands it to the file in buffered chunks: the text is never held in memory
-    whole, and no line passes through Python); nothing in the text is changed."""
+    whole, and no line passes through Python); nothing in the text is changed.  Returns the
+    manifest (size, CRC-32, the whole file to keep)."""
     sw = _step_writer(writer)
     with open(path, "wb") as fh:
-        if not sw.Print(fh):
+        t = _Tally(fh)
+        if not sw.Print(t):
             raise OSError(f"OCCT could not write {path}")
+    return {"bytes": t.bytes, "crc32": t.crc32, "keep": [(0, t.bytes)]}
 
 
 def _context_ids(model, root_name: str):
@@ -268,7 +298,7 @@ def _write_model_with_records(writer, path, root_name: str, groups):
     from OCP.StepData import StepData_WriterLib
     from OCP.StepRepr import StepRepr_NextAssemblyUsageOccurrence
     from ..exchange.step_members import member_part_records
-    from ..exchange.step_records import StepRecords, planar_part_records, presentation_records
+    from ..exchange.step_records import StepRecords, planar_part_records, presentation_records, sample_rule
     from ..fabrication.solids import MemberSet
     model = writer.ChangeWriter().Model()
     protocol = writer.ChangeWriter().WS().Protocol()
@@ -282,7 +312,7 @@ def _write_model_with_records(writer, path, root_name: str, groups):
                                   color=g.color if g.color is not None else (0.8, 0.8, 0.8),
                                   occurrence_start=occurrence)
         occurrence += len(g) + 1
-        presentation_records(rec, ctx, ids, g.layer)
+        presentation_records(rec, ctx, ids, g.layer, g.name)
     sw = StepData_StepWriter(model)
     fw = sw.FloatWriter()
     fw.SetFormat(f"%.{_REAL_DECIMALS}E", True)
@@ -294,12 +324,18 @@ def _write_model_with_records(writer, path, root_name: str, groups):
     send = sw.SendEntity
     for i in range(1, n + 1):
         send(i, lib)
+    picks = {g.name: set(sample_rule(len(g), SAMPLE_PER_GROUP).tolist()) for g in groups}
     with open(path, "wb") as fh:
-        fh.write(b"ISO-10303-21;\n")
-        if not sw.Print(fh):
+        t = _Tally(fh)
+        t.write(b"ISO-10303-21;\n")
+        if not sw.Print(t):
             raise OSError(f"OCCT could not write {path}")
-        rec.write(fh)
-        fh.write(b"ENDSEC;\nEND-ISO-10303-21;\n")
+        head = t.bytes
+        kept = rec.write(t, keep=lambda tag: tag[0] == "solid" and tag[2] in picks[tag[1]])
+        tail = t.bytes
+        t.write(b"ENDSEC;\nEND-ISO-10303-21;\n")
+    keep = [(0, head)] + [(head + a, head + b) for a, b in kept] + [(tail, t.bytes)]
+    return {"bytes": t.bytes, "crc32": t.crc32, "keep": keep}
 
 
 def _write_model_buffered(writer, path):

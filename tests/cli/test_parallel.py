@@ -139,19 +139,21 @@ def test_cli_jobs_one_and_two_give_the_same_model(tmp_path):
     reps = []
     for j in (1, 2):
         out = tmp_path / f"j{j}"
-        assert main(["build", str(src), "--out", str(out), "--jobs", str(j), "--full-check", "-q"]) == 0
+        assert main(["build", str(src), "--out", str(out), "--jobs", str(j), "--full-check", "--nodes", "net",
+                     "-q"]) == 0
         reps.append(json.loads((out / "cone.report.json").read_text()))
     a, b = reps
     assert a["step_valid"] is True and b["step_valid"] is True
     assert a["invalid_solids"] == b["invalid_solids"] == 0
-    # the OCCT-built solids (members) are checked in the build; the panels and beams, written from
-    # their descriptions, in the file: with --full-check every solid of the file is read and checked
-    assert a["solid_check"]["checked"] == a["solid_check"]["total"] == a["members"]
-    assert a["solid_check"]["from_step_records"] == ["panels", "beams"]
-    assert a["step_check"]["solids_checked"] == a["step_check"]["solids"] == a["panels"] + a["beams"] + a["members"]
+    # the OCCT-built solids (nodes) are checked in the build; panels, beams and members, written
+    # from their descriptions, in the file: with --full-check every solid of the file is read and checked
+    assert a["solid_check"]["checked"] == a["solid_check"]["total"] == a["nodes"] > 0
+    assert a["solid_check"]["from_step_records"] == ["panels", "beams", "members"]
+    assert a["step_check"]["solids_checked"] == a["step_check"]["solids"] == \
+        a["panels"] + a["beams"] + a["members"] + a["nodes"]
     assert {k: a["solid_check"][k] for k in ("checked", "total", "invalid")} == \
         {k: b["solid_check"][k] for k in ("checked", "total", "invalid")}
-    for k in ("panels", "beams", "members", "step_faces"):
+    for k in ("panels", "beams", "members", "nodes", "step_faces"):
         assert a[k] == b[k]
     # the same entities (OCCT orders some styles differently from run to run) and part names
     assert _entity_types(tmp_path / "j1" / "cone.step") == _entity_types(tmp_path / "j2" / "cone.step")
@@ -172,3 +174,69 @@ def test_cli_preview_writes_picture_and_report_only(tmp_path):
     assert rep["preview"] is True and rep["panels"] == 24 * 4 and rep["beams"] == 0
     assert rep["max_panel_planarity"] < 1e-9 and "solids" not in rep["timings_s"]
     assert main(["build", str(src), "--out", str(out), "--preview", "--format", "step", "-q"]) == 2
+
+
+@pytest.fixture(scope="module")
+def described(tmp_path_factory, fab):
+    """The same model with panels and beams written from their descriptions, and its manifest."""
+    from cyclidic_cad.occ import Group, Model
+    shell = build_shell(CyclidicNet.natural(primitives.torus(R=3, r=1, nu=6, nv=4, u_range=(0, 2), v_range=(0, 2))))
+    groups = list(shell.groups()) + [Group("panels", None, description=fab.panels),
+                                     Group("beams", None, description=fab.beams)]
+    p = tmp_path_factory.mktemp("step") / "d.step"
+    manifest: dict = {}
+    export_step(p, Model("m", groups), manifest=manifest)
+    names = ["m", "surface", "panels", "beams"] + list(fab.panels.names) + list(fab.beams.names)
+    return p, manifest, names, len(fab.panels) + len(fab.beams)
+
+
+def test_manifest_check_of_a_sound_file(described):
+    import zlib
+    p, manifest, names, solids = described
+    raw = p.read_bytes()
+    assert manifest["bytes"] == len(raw) and manifest["crc32"] == zlib.crc32(raw)
+    full = check_structure(p, 24, names, sample=None)
+    quick = check_structure(p, 24, names, manifest=manifest)
+    assert full["valid"] and quick["valid"] and full["solids_checked"] == solids
+    for k in ("faces", "surface_faces", "solids"):
+        assert quick[k] == full[k]
+    kept = StepStructure(b"".join(raw[a:b] for a, b in manifest["keep"]))
+    assert kept.problems == [] and kept.count("MANIFOLD_SOLID_BREP") == 2 * 16   # 16 per group
+    assert quick["solids_checked"] == 32 and len(raw) > 3 * sum(b - a for a, b in manifest["keep"][1:])
+
+
+@pytest.mark.parametrize("damage", ["byte", "truncate", "names"])
+def test_manifest_check_finds_every_changed_byte(tmp_path, described, damage):
+    p, manifest, names, _ = described
+    raw = bytearray(p.read_bytes())
+    if damage == "byte":   # one digit of an unsampled beam's coordinate
+        at = raw.index(b"CARTESIAN_POINT", manifest["keep"][1][1]) + 20   # after the first kept run
+        raw[at] = ord("7") if raw[at] != ord("7") else ord("3")
+    elif damage == "truncate":
+        raw = raw[: len(raw) - 40]
+    q = tmp_path / "x.step"
+    q.write_bytes(bytes(raw))
+    r = check_structure(q, 24, names[:-1] if damage == "names" else names, manifest=manifest)
+    assert not r["valid"]
+    if damage == "names":
+        assert r["names_unexpected"] == [names[-1]]
+    else:
+        assert "were written" in r["syntax"][0]
+
+
+def test_manifest_check_reads_the_sampled_records(tmp_path, described):
+    """A dangling reference in a sampled solid (the first panel), with the manifest of that very
+    text (as if the writer had made it): the structural parse of the kept records fails."""
+    import zlib
+    p, manifest, names, _ = described
+    raw = bytearray(p.read_bytes())
+    start = manifest["keep"][1][0]
+    at = raw.index(b"=ADVANCED_FACE('',(#", start) + len(b"=ADVANCED_FACE('',(#")
+    while chr(raw[at]).isdigit():   # '#0...0': the same length, so the ranges still hold
+        raw[at] = ord("0")
+        at += 1
+    q = tmp_path / "x.step"
+    q.write_bytes(bytes(raw))
+    m = dict(manifest, crc32=zlib.crc32(bytes(raw)))
+    r = check_structure(q, 24, names, manifest=m)
+    assert not r["valid"] and any("references to no entity" in s for s in r["syntax"])

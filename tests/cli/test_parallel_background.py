@@ -51,10 +51,10 @@ def _entities(path):
     the sorted types of the style entities, and the product names in file order."""
     text = open(path, encoding="utf-8").read()
     data = text[text.index("\nDATA;\n") + 7:text.rindex("\nENDSEC;")]
-    chunks = re.split(r"\n(?=#\d+ = )", data)
+    chunks = re.split(r"\n(?=#\d+\s*=)", data)   # OCCT writes '#1 = ', the records '#1='
     other, styles = [], []
     for c in chunks:
-        m = re.match(r"#\d+ = ([A-Z_0-9]+|\()", c)
+        m = re.match(r"#\d+\s*=\s*([A-Z_0-9]+|\()", c)
         assert m, c[:80]
         (styles if m.group(1) in STYLES else other).append(m.group(1) if m.group(1) in STYLES else c)
     return other, sorted(styles), StepStructure(path).product_names()
@@ -64,7 +64,8 @@ _BUILD = """
 import sys
 from cyclidic_cad.cli import main, parallel
 parallel.MIN_PARALLEL = 1  # the workers even for this small model
-sys.exit(main(["build", sys.argv[1], "--out", sys.argv[2], "--jobs", sys.argv[3], "-q"]))
+# nodes: the group OCCT still builds (and the workers check); the others are written from descriptions
+sys.exit(main(["build", sys.argv[1], "--out", sys.argv[2], "--jobs", sys.argv[3], "--nodes", "net", "-q"]))
 """
 
 
