@@ -561,7 +561,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             report["max_panel_planarity"] = float(np.max(preview_layout.mesh.planarity_residuals(), initial=0.0))
         report["preview"] = True
     elif panels != "none":
-        check_model_size(net, panels, opts.beams)
+        check_model_size(net, panels, opts.beams,
+                         occ_solids=any(f in opts.formats for f in ("brep", "glb", "stl")))
         from ..fabrication import fabricate
         with T("fabrication"):
             fab = fabricate(net, _fabrication_spec(opts, panels, metres_to_model), tol=opts.tol)
@@ -731,10 +732,14 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     return report
 
 
-#: measured on this code (tests/cli/test_robustness.py keeps the estimate conservative): resident
-#: memory per fabrication solid through OCCT and STEP, and the process's own
+#: resident memory per fabrication solid built as an OCCT shape and written to STEP (formats that
+#: need OCCT shapes: brep, glb, stl), and the process's own
 BYTES_PER_SOLID = 150e3
 BASE_BYTES = 0.4e9
+#: per solid written to STEP from its description (issue 17; measured on the 1k-patch grid:
+#: 617 MB peak for 10,065 solids, 22 kB per solid above the base, plus the check process's copy
+#: of the file, 7 kB per solid; twice that for margin)
+BYTES_PER_RECORDED_SOLID = 60e3
 #: the most panels a build accepts, whatever the memory
 MAX_PANELS = 2_000_000
 
@@ -765,18 +770,20 @@ def estimate_panels(net, panels) -> int:
     return int(min(total, 1e18)) if math.isfinite(total) else 10 ** 18
 
 
-def check_model_size(net, panels, beams: str = "all") -> int:
+def check_model_size(net, panels, beams: str = "all", occ_solids: bool = True) -> int:
     """Refuse (:class:`CyclidicInputError`, exit 2) a build whose panels would exceed
-    :data:`MAX_PANELS` or whose estimated memory exceeds this machine's; returns the estimate."""
+    :data:`MAX_PANELS` or whose estimated memory exceeds this machine's; returns the estimate.
+    ``occ_solids``: the solids are built as OCCT shapes (else written from their descriptions)."""
     n = estimate_panels(net, panels)
     per_panel = 1 + {"all": 2, "none": 0}.get(beams, 1)
-    need = BASE_BYTES + n * per_panel * BYTES_PER_SOLID
+    per_solid = BYTES_PER_SOLID if occ_solids else BYTES_PER_RECORDED_SOLID
+    need = BASE_BYTES + n * per_panel * per_solid
     have = _physical_memory()
     if n > MAX_PANELS or need > have:
         what = "--panels" if panels[1] is None else f"--panels size={panels[1]:g}"
         raise CyclidicInputError(
             f"{what}: {n:,} panels on {net.mesh.n_faces} patches need about {need / 1e9:,.1f} GB "
-            f"({per_panel} solids per panel, ~{BYTES_PER_SOLID / 1e3:.0f} kB each), more than "
+            f"({per_panel} solids per panel, ~{per_solid / 1e3:.0f} kB each), more than "
             + (f"the {MAX_PANELS:,} panels a build accepts" if n > MAX_PANELS else
                f"this machine's {have / 1e9:.1f} GB") + "; use fewer panels", parameter="panels")
     return n
