@@ -110,7 +110,7 @@ def one(n: int, variant: str, check: bool) -> dict:
     """Child process: build ``n`` solids, export, measure; returns a dict (printed as JSON)."""
     from cyclidic_cad.occ.step import check_step, export_step
     model = model_of(n, described=(variant == "records"))
-    solids = sum(len(g.shapes) for g in model.groups)
+    solids = sum(len(g) for g in model.groups)
     out = {"solids": solids, "variant": variant}
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "m.step")
@@ -160,9 +160,8 @@ def main(sizes):
                   f"export peak {r['export_peak_mb']:.0f} MB", flush=True)
     rows = []
     summary = {}
-    for n in sizes:
-        b, a, d = [next(r for r in runs if r["variant"] == v and abs(r["solids"] - n) <= 4)
-                   for v in ("before", "after", "records")]
+    for k, n in enumerate(sizes):
+        b, a, d = runs[3 * k:3 * k + 3]   # before, after, records of this size
         s = a["solids"]
         for r in (b, a, d):
             rows.append([f"{r['solids']}", r["variant"], f"{r['seconds']:.1f} s", f"{r['seconds'] / s * 1e3:.2f} ms",

@@ -701,7 +701,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                 report["step_valid"], report["step_faces"] = checker.result()
                 d = checker.details
                 report["step_check"] = {k: d.get(k, []) for k in ("syntax", "names_missing", "names_unexpected")}
-                report["step_check"].update({k: d[k] for k in ("solids", "solids_checked", "surface_faces") if k in d})
+                report["step_check"].update({k: d[k] for k in ("solids", "solids_checked", "surface_faces",
+                                                               "surface_faces_checked") if k in d})
             checker = None
         report["files"] = [f"{name}.{e}" for e in written] + [f"{name}.report.json"]
         report["timings_s"] = {**src.timings, **T.t, "total": time.perf_counter() - t_all

@@ -6,10 +6,12 @@ CRC-32 against those of the bytes the writers handed to it), the product names a
 ``ADVANCED_FACE`` count over the whole file, then a structural parse in numpy
 (:class:`StepStructure`: header and trailer, every entity ``#id = ...;`` with a unique id and one
 terminating ``;``, parentheses balanced in each, every reference outside string literals
-resolving) and OCCT's reader with ``BRepCheck_Analyzer`` on the file without the unsampled solids
-that were written from descriptions (16 per group, evenly spaced, are kept): the surface (the
-shell models of the B-spline faces: its face count must be the number of patches) and
-:data:`SAMPLE_SOLIDS` of the kept solids (:func:`sample_rule`).  ``--full`` (the build's
+resolving) of the file without the unsampled solids that were written from descriptions (16 per
+group, evenly spaced, are kept), the surface's topology there (its face count must be the number
+of patches, every edge used by one or two faces, every oriented edge in one loop), and OCCT's
+reader with ``BRepCheck_Analyzer`` on :data:`SAMPLE_FACES` of the surface's faces and
+:data:`SAMPLE_SOLIDS` of the kept solids (:func:`sample_rule`).  About 0.55 s of CPU for the
+92 MB file of a 1,000-patch grid (10,065 solids) that took 2.0 s to write.  ``--full`` (the build's
 ``--full-check``): the structural parse of the whole file and every solid.  :func:`check_step`
 is the older check (OCCT parses the whole file and transfers the ``surface`` group).
 
@@ -231,6 +233,44 @@ def sample_rule(n: int, k: int = SAMPLE_SOLIDS) -> np.ndarray:
     return rule(n, k)
 
 
+#: faces of the surface OCCT transfers and checks in the default check (evenly spaced, first and last)
+SAMPLE_FACES = 48
+
+
+def _shell_topology(st: StepStructure, entities) -> str | None:
+    """What is wrong with the shells among ``entities`` (indices of a closure), or None: every
+    ``EDGE_CURVE`` used by one or two ``ORIENTED_EDGE`` s (a boundary edge or an edge two faces
+    share), every ``ORIENTED_EDGE`` in exactly one ``EDGE_LOOP``."""
+    if not len(entities):
+        return None
+    indptr, adj = st._csr()
+    oe = np.intersect1d(entities, st.types("ORIENTED_EDGE"))
+    loops = np.intersect1d(entities, st.types("EDGE_LOOP"))
+    ec = st.types("EDGE_CURVE")
+    if len(oe):
+        refs = adj[np.concatenate([np.arange(indptr[i], indptr[i + 1]) for i in oe.tolist()])] \
+            if len(oe) < 64 else adj[_ranges(indptr, oe)]
+        used = refs[np.isin(refs, ec)]
+        ids, counts = np.unique(used, return_counts=True)
+        if len(used) != len(oe):
+            return f"{len(oe) - len(used)} oriented edges of the surface without an edge curve"
+        if counts.max(initial=0) > 2:
+            k = int(np.argmax(counts))
+            return f"edge #{int(st.ids[ids[k]])} of the surface is used by {int(counts[k])} faces"
+    members = adj[_ranges(indptr, loops)] if len(loops) else np.zeros(0, np.int64)
+    members = members[np.isin(members, oe)]
+    if len(members) != len(oe) or len(np.unique(members)) != len(oe):
+        return "oriented edges of the surface not in exactly one edge loop"
+    return None
+
+
+def _ranges(indptr, rows) -> np.ndarray:
+    """Indices into the adjacency of all references of ``rows``."""
+    a, b = indptr[rows], indptr[rows + 1]
+    cnt = b - a
+    return np.repeat(a - np.cumsum(np.r_[0, cnt[:-1]]), cnt) + np.arange(cnt.sum())
+
+
 _PRODUCT = re.compile(rb"PRODUCT\s*\(\s*'((?:[^']|'')*)'", re.S)
 
 
@@ -289,9 +329,19 @@ def check_structure(path, surface_faces: int | None = None, names=None, sample: 
     out["solids"] = int(len(solids)) if all_solids is None else int(all_solids - np.isin(
         surf, st.types("MANIFOLD_SOLID_BREP")).sum())
     out["solids_checked"] = int(len(picked))
-    seeds = np.union1d(surf, picked)
+    surf_all = st.closure(surf) if len(surf) else np.zeros(0, np.int64)
+    surf_faces = np.intersect1d(surf_all, st.types("ADVANCED_FACE"))
+    out["surface_faces"] = int(len(surf_faces))
+    if manifest is None:   # the whole surface model is transferred and checked
+        seeds = np.union1d(surf, picked)
+    else:                  # its topology here, a sample of its faces by OCCT
+        bad = _shell_topology(st, surf_all)
+        if bad:
+            out["syntax"].append(f"fail: {bad}")
+            return out
+        out["surface_faces_checked"] = int(min(len(surf_faces), SAMPLE_FACES))
+        seeds = np.union1d(surf_faces[sample_rule(len(surf_faces), SAMPLE_FACES)], picked)
     keep = st.closure(seeds)
-    out["surface_faces"] = int(np.isin(st.closure(surf), st.types("ADVANCED_FACE")).sum()) if len(surf) else 0
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader

@@ -240,3 +240,21 @@ def test_manifest_check_reads_the_sampled_records(tmp_path, described):
     m = dict(manifest, crc32=zlib.crc32(bytes(raw)))
     r = check_structure(q, 24, names, manifest=m)
     assert not r["valid"] and any("references to no entity" in s for s in r["syntax"])
+
+
+def test_manifest_check_samples_the_surface_faces_and_checks_its_topology(tmp_path, described):
+    """The default check transfers a sample of the surface's faces and checks the shell's topology
+    in numpy: an oriented edge turned to an edge two other faces already share is found."""
+    import zlib
+    p, manifest, names, _ = described
+    ok = check_structure(p, 24, names, manifest=manifest)
+    assert ok["valid"] and ok["surface_faces"] == ok["surface_faces_checked"] == 24
+    raw = bytearray(p.read_bytes())
+    head = bytes(raw[:manifest["keep"][0][1]])
+    oe = [(m.start(1), m.group(1)) for m in re.finditer(rb"ORIENTED_EDGE\('',\*,\*,#(\d+)", head)]
+    (at, _), (_, other) = next((a, b) for a, b in zip(oe, oe[1:]) if len(a[1]) == len(b[1]) and a[1] != b[1])
+    raw[at:at + len(other)] = other   # the same length: the manifest's ranges still hold
+    q = tmp_path / "x.step"
+    q.write_bytes(bytes(raw))
+    r = check_structure(q, 24, names, manifest=dict(manifest, crc32=zlib.crc32(bytes(raw))))
+    assert not r["valid"] and "used by 3 faces" in r["syntax"][0]
