@@ -318,10 +318,47 @@ def _validate(x, sch: dict, where: str, out: list, limit: int) -> None:
             out.append((where, f"{where} must have at most {sch['maxItems']} items, has {n}"))
             return
         if "items" in sch:
+            if _rows_valid(x, sch["items"]):   # a table of plain numbers that passes: no walk
+                return
             for i, v in enumerate(x):
                 _validate(v, sch["items"], f"{where}[{i}]" if where != "the top level" else f"[{i}]", out, limit)
                 if len(out) >= limit:
                     return
+
+
+_ROW_KEYS = {"type", "items", "minItems", "maxItems", "description"}
+_LEAF_KEYS = {"type", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "description"}
+
+
+def _rows_valid(x: list, row: dict) -> bool:
+    """True if every item of ``x`` is a list of plain ``int``/``float`` numbers that the array
+    schema ``row`` accepts (its length bounds; its items' ``number``/``integer`` type and
+    bounds), checked in bulk; False whenever anything else could be said (then the item-by-item
+    walk finds the first problem and names it).  Only for row schemas of that simple form."""
+    leaf = row.get("items")
+    if row.get("type") != "array" or not isinstance(leaf, dict) or set(row) - _ROW_KEYS \
+            or set(leaf) - _LEAF_KEYS or leaf.get("type") not in ("number", "integer"):
+        return False
+    lo, hi = row.get("minItems", 0), row.get("maxItems", None)
+    if lo != hi or lo is None or not x:
+        return False
+    if not all(type(r) is list and len(r) == lo for r in x):
+        return False
+    flat = [v for r in x for v in r]
+    if not all(type(v) is float or type(v) is int for v in flat):   # no bool, no marker types
+        return False
+    a = np.array(flat, dtype=object if any(type(v) is int and abs(v) > _MAX_DOUBLE_INT for v in flat) else float)
+    if a.dtype == object:
+        return False
+    if not np.isfinite(a).all():
+        return False
+    if leaf["type"] == "integer" and not (a == np.round(a)).all():
+        return False
+    for key, ok in (("minimum", np.greater_equal), ("maximum", np.less_equal),
+                    ("exclusiveMinimum", np.greater), ("exclusiveMaximum", np.less)):
+        if key in leaf and not ok(a, leaf[key]).all():
+            return False
+    return True
 
 
 def _join(where, key):

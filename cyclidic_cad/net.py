@@ -247,6 +247,11 @@ class CyclidicNet(Immutable):
         inner, ang, _ = self._edge_samples(int(samples))
         return inner, ang
 
+    def edge_point_mismatch_at(self, samples: int = 9) -> float:
+        """:attr:`edge_point_mismatch` measured at ``samples`` points per edge (the same
+        evaluations as :meth:`normal_jumps` with that count)."""
+        return self._edge_samples(int(samples))[2]
+
     def _edge_samples(self, samples: int):
         """``(edges (k,), angles (k, samples), point mismatch)`` of :meth:`normal_jumps`, kept in
         the private memo per sample count (read-only arrays)."""

@@ -344,7 +344,8 @@ def measure_net(net, samples: int = 9) -> dict:
         "crease_edges": int(len(net.crease_edges)),
         "max_circularity_error": float(mesh.circularity_residuals().max()),
         "max_g1_error_rad": float(smooth.max()) if smooth.size else 0.0,
-        "max_edge_point_mismatch": float(net.edge_point_mismatch),
+        "max_edge_point_mismatch": float(net.edge_point_mismatch_at(samples)),
+        "edge_samples": int(samples),
         "closure_error": float(getattr(net, "closure_error", 0.0) or 0.0),
     }
     signed = signed_crease_angles(net)
@@ -529,7 +530,8 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             net = scale(net, factor)
     with T("measure"):
         report = {"name": name, "source": src.path or spec.name, "source_kind": src.kind, "unit": out_unit}
-        report.update(measure_net(net))
+        # a preview measures the normals and points at 3 points per edge (ends and middle), a build at 9
+        report.update(measure_net(net, samples=3 if opts.preview else 9))
         report["frame"] = frame_info
     if src.notes:
         report.update(src.notes)
