@@ -484,11 +484,12 @@ def _model_faces(model) -> int:
     shapes are not built) counts its face loops (six per member)."""
     from OCP.BRep import BRep_Builder
     from OCP.TopoDS import TopoDS_Compound
-    from ..fabrication.solids import PlanarSolids
+    from ..fabrication.solids import NodeSet, PlanarSolids
     n = 0
     for g in model.groups:
         if g.shapes is None:
-            n += (len(g.description.faces) if isinstance(g.description, PlanarSolids) else 6) * len(g)
+            n += (len(g.description.faces) if isinstance(g.description, PlanarSolids) else
+                  3 if isinstance(g.description, NodeSet) else 6) * len(g)
         else:
             comp = TopoDS_Compound()
             B = BRep_Builder()
@@ -873,7 +874,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
         for gname, obj, fn in (("panels", fab.panels, S.planar_solid), ("beams", fab.beams, S.planar_solid),
                                ("members", fab.members, S.member_solid), ("nodes", fab.nodes, S.node_solid)):
             if obj is not None and len(obj):
-                if fn is not S.node_solid and not planar_shapes:
+                if not planar_shapes:
                     planar.append((gname, obj))   # written from the description, checked in the STEP re-read
                 else:
                     items.append((gname, obj, fn))
@@ -897,7 +898,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
                     shapes.append(fn(obj, i))
                     bar.advance()
                 groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names),
-                                    description=obj if fn is not S.node_solid else None))
+                                    description=obj))
         order = {g: k for k, g in enumerate(("panels", "beams", "members", "nodes"))}
         groups[n_surface:] = sorted(groups[n_surface:], key=lambda g: order[g.name])
         if pending is None:  # one job (or little to check): the solids just built, here

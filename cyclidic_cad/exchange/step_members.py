@@ -1,4 +1,4 @@
-"""STEP records of the curved members (issue 17): each a
+"""STEP records of the curved members and the node cylinders (issue 17): each member a
 :class:`~cyclidic_cad.fabrication.solids.MemberSet` rectangle revolved about its boundary circle's
 axis, written as an AP214 ``MANIFOLD_SOLID_BREP`` on its exact surfaces without a kernel.
 
@@ -32,9 +32,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .step_records import PlanarPartIds, StepContext, StepRecords, _reals, group_records, part_records
+from .step_records import PlanarPartIds, StepContext, StepRecords, _reals, group_records, part_records, real
 
-__all__ = ["member_part_records", "member_breps"]
+__all__ = ["member_part_records", "member_breps", "node_part_records"]
 
 
 def _unit(v):
@@ -289,6 +289,61 @@ def member_part_records(rec: StepRecords, ctx: StepContext, group: str, members,
         mark = rec.mark()
         products.append(part_records(rec, ctx, gids, name, occurrence_start + 1 + i, brep))
         rec.tag_since(mark, ("solid", group, i), before="".join(w.out))   # the B-rep and its part: one run
+        w.out.clear()
+        breps.append(brep)
+        styled.append(rec.next - 1)
+    return PlanarPartIds(np.array(breps, dtype=int), np.array(styled, dtype=int), np.array(products, dtype=int),
+                         gids[0], gids[1])
+
+
+def node_part_records(rec: StepRecords, ctx: StepContext, group: str, nodes, names=None,
+                      color=(0.5, 0.5, 0.5), occurrence_start: int = 1) -> PlanarPartIds:
+    """Add the group assembly ``group`` and one named, coloured part per cylinder of ``nodes``
+    (a :class:`~cyclidic_cad.fabrication.solids.NodeSet`), in their order.  A cylinder is three
+    faces as OCCT makes it: the ``CYLINDRICAL_SURFACE`` bounded by its two full ``CIRCLE`` edges
+    and the straight seam (used once each way), and the two ``PLANE`` discs; ids as
+    :func:`~cyclidic_cad.exchange.step_records.planar_part_records` returns them."""
+    names = list(nodes.names if names is None else names)
+    k = len(nodes)
+    if len(names) != k:
+        raise ValueError(f"group {group!r}: {len(names)} names for {k} nodes")
+    B = np.asarray(nodes.base, dtype=float).reshape(k, 3)
+    A = _unit(np.asarray(nodes.axis, dtype=float).reshape(k, 3))
+    H = nodes.heights()
+    r = float(nodes.radius)
+    bad = np.nonzero(~(np.isfinite(B).all(axis=1) & np.isfinite(A).all(axis=1) & (H > 0)))[0]
+    if bad.size or not r > 0:
+        i = int(bad[0]) if bad.size else 0
+        raise ValueError(f"node {i} ({names[i]}) has a non-finite or empty cylinder")
+    # a reference direction perpendicular to each axis (OCCT's gp_Ax2 choice does not matter)
+    helper = np.where((np.abs(A[:, 2]) < 0.9)[:, None], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])
+    X = _unit(np.cross(helper, A))
+    T = B + H[:, None] * A
+    vb, vt = B + r * X, T + r * X
+    trip = {key: _triples(v) for key, v in (("B", B), ("T", T), ("A", A), ("X", X), ("vb", vb), ("vt", vt))}
+    rs = real(r)
+    gids = group_records(rec, ctx, group, color, occurrence_start)
+    w = _Writer(rec)
+    breps, styled, products = [], [], []
+    for i, name in enumerate(names):
+        dA, dX = w.direction(trip["A"][i]), w.direction(trip["X"][i])
+        cb, ct = w.point(trip["B"][i]), w.point(trip["T"][i])
+        axb = w.add("AXIS2_PLACEMENT_3D('',#%d,#%d,#%d)" % (cb, dA, dX))
+        axt = w.add("AXIS2_PLACEMENT_3D('',#%d,#%d,#%d)" % (ct, dA, dX))
+        pb, pt = w.point(trip["vb"][i]), w.point(trip["vt"][i])
+        vpb, vpt = w.add("VERTEX_POINT('',#%d)" % pb), w.add("VERTEX_POINT('',#%d)" % pt)
+        eb = w.add("EDGE_CURVE('',#%d,#%d,#%d,.T.)" % (vpb, vpb, w.add("CIRCLE('',#%d,%s)" % (axb, rs))))
+        et = w.add("EDGE_CURVE('',#%d,#%d,#%d,.T.)" % (vpt, vpt, w.add("CIRCLE('',#%d,%s)" % (axt, rs))))
+        vec = w.add("VECTOR('',#%d,1.)" % dA)
+        es = w.add("EDGE_CURVE('',#%d,#%d,#%d,.T.)" % (vpb, vpt, w.add("LINE('',#%d,#%d)" % (pb, vec))))
+        side = w.add("CYLINDRICAL_SURFACE('',#%d,%s)" % (axb, rs))
+        faces = [w.face([(eb, True), (es, True), (et, False), (es, False)], side, True, True),
+                 w.face([(eb, False)], w.add("PLANE('',#%d)" % axb), True, False),   # normal -A
+                 w.face([(et, True)], w.add("PLANE('',#%d)" % axt), True, True)]
+        brep = w.solid(faces)
+        mark = rec.mark()
+        products.append(part_records(rec, ctx, gids, name, occurrence_start + 1 + i, brep))
+        rec.tag_since(mark, ("solid", group, i), before="".join(w.out))
         w.out.clear()
         breps.append(brep)
         styled.append(rec.next - 1)

@@ -59,8 +59,9 @@ class Group:
     ``[0, 1]``; ``layer``: STEP layer name (default: the group's name).
 
     ``description``: the kernel-neutral description of the group's solids, a
-    :class:`~cyclidic_cad.fabrication.solids.PlanarSolids` (panels, beams) or a
-    :class:`~cyclidic_cad.fabrication.solids.MemberSet`.  :func:`export_step` then writes the
+    :class:`~cyclidic_cad.fabrication.solids.PlanarSolids` (panels, beams), a
+    :class:`~cyclidic_cad.fabrication.solids.MemberSet` or a
+    :class:`~cyclidic_cad.fabrication.solids.NodeSet`.  :func:`export_step` then writes the
     group's solids from it (:mod:`cyclidic_cad.exchange.step_records`,
     :mod:`cyclidic_cad.exchange.step_members`) instead of translating OCCT shapes, and ``shapes``
     may be None: :meth:`solids` builds them (once, with :mod:`cyclidic_cad.occ.solids`) for the
@@ -107,9 +108,10 @@ class Group:
     def solids(self) -> list:
         """The group's OCCT shapes (built from :attr:`description` on first use if none were given)."""
         if self.shapes is None:
-            from ..fabrication.solids import MemberSet
-            from .solids import member_solids, planar_solids
-            build = member_solids if isinstance(self.description, MemberSet) else planar_solids
+            from ..fabrication.solids import MemberSet, NodeSet
+            from .solids import member_solids, node_solids, planar_solids
+            build = (member_solids if isinstance(self.description, MemberSet) else
+                     node_solids if isinstance(self.description, NodeSet) else planar_solids)
             self.shapes = build(self.description)
         return self.shapes
 

@@ -316,8 +316,7 @@ def face_types(shape) -> list:
 def fabrication_groups(model: FabricationModel, colors: dict | None = None, layers: dict | None = None,
                        planar_shapes: bool = True) -> list:
     """The ``panels``, ``beams``, ``members`` and ``nodes`` groups (those the model has) with
-    their stable names, colours and layers.  The panel, beam and member groups carry their
-    kernel-neutral descriptions (``Group.description``: STEP writes them from it);
+    their stable names, colours and layers.  The groups carry their kernel-neutral descriptions (``Group.description``: STEP writes them from it);
     ``planar_shapes=False`` leaves their OCCT solids unbuilt until ``Group.solids()``."""
     colors = {**COLORS, **(colors or {})}
     layers = layers or {}
@@ -326,8 +325,8 @@ def fabrication_groups(model: FabricationModel, colors: dict | None = None, laye
                              ("members", model.members, member_solids), ("nodes", model.nodes, node_solids)):
         if obj is None or not len(obj):
             continue
-        described = obj if build is not node_solids else None
-        shapes = build(obj) if described is None or planar_shapes else None
+        described = obj
+        shapes = build(obj) if planar_shapes else None
         groups.append(Group(name, shapes, color=colors[name], layer=layers.get(name, name), names=list(obj.names),
                             description=described))
     return groups

@@ -297,9 +297,9 @@ def _write_model_with_records(writer, path, root_name: str, groups):
     under OCCT's root assembly; the file's first line and its last two are written here."""
     from OCP.StepData import StepData_WriterLib
     from OCP.StepRepr import StepRepr_NextAssemblyUsageOccurrence
-    from ..exchange.step_members import member_part_records
+    from ..exchange.step_members import member_part_records, node_part_records
     from ..exchange.step_records import StepRecords, planar_part_records, presentation_records, sample_rule
-    from ..fabrication.solids import MemberSet
+    from ..fabrication.solids import MemberSet, NodeSet
     model = writer.ChangeWriter().Model()
     protocol = writer.ChangeWriter().WS().Protocol()
     ctx = _context_ids(model, root_name)
@@ -307,7 +307,8 @@ def _write_model_with_records(writer, path, root_name: str, groups):
     rec = StepRecords(first=n + 1)
     occurrence = len(_typed(model, StepRepr_NextAssemblyUsageOccurrence)) + 1
     for g in groups:
-        write = member_part_records if isinstance(g.description, MemberSet) else planar_part_records
+        write = (member_part_records if isinstance(g.description, MemberSet) else
+                 node_part_records if isinstance(g.description, NodeSet) else planar_part_records)
         ids = write(rec, ctx, g.name, g.description, names=g.names,
                                   color=g.color if g.color is not None else (0.8, 0.8, 0.8),
                                   occurrence_start=occurrence)

@@ -140,15 +140,16 @@ def test_cli_jobs_one_and_two_give_the_same_model(tmp_path):
     for j in (1, 2):
         out = tmp_path / f"j{j}"
         assert main(["build", str(src), "--out", str(out), "--jobs", str(j), "--full-check", "--nodes", "net",
-                     "-q"]) == 0
+                     "--format", "step,brep", "-q"]) == 0
         reps.append(json.loads((out / "cone.report.json").read_text()))
     a, b = reps
     assert a["step_valid"] is True and b["step_valid"] is True
     assert a["invalid_solids"] == b["invalid_solids"] == 0
-    # the OCCT-built solids (nodes) are checked in the build; panels, beams and members, written
-    # from their descriptions, in the file: with --full-check every solid of the file is read and checked
-    assert a["solid_check"]["checked"] == a["solid_check"]["total"] == a["nodes"] > 0
-    assert a["solid_check"]["from_step_records"] == ["panels", "beams", "members"]
+    # a BREP file needs the OCCT solids: built, and all checked by the workers (--full-check); the
+    # STEP file holds the records written from the descriptions, every solid read back and checked
+    solids = a["panels"] + a["beams"] + a["members"] + a["nodes"]
+    assert a["solid_check"]["checked"] == a["solid_check"]["total"] == solids and a["nodes"] > 0
+    assert a["solid_check"]["from_step_records"] == []
     assert a["step_check"]["solids_checked"] == a["step_check"]["solids"] == \
         a["panels"] + a["beams"] + a["members"] + a["nodes"]
     assert {k: a["solid_check"][k] for k in ("checked", "total", "invalid")} == \

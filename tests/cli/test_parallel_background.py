@@ -64,8 +64,9 @@ _BUILD = """
 import sys
 from cyclidic_cad.cli import main, parallel
 parallel.MIN_PARALLEL = 1  # the workers even for this small model
-# nodes: the group OCCT still builds (and the workers check); the others are written from descriptions
-sys.exit(main(["build", sys.argv[1], "--out", sys.argv[2], "--jobs", sys.argv[3], "--nodes", "net", "-q"]))
+# a BREP file needs the OCCT solids, which the workers check; the STEP file is written from descriptions
+sys.exit(main(["build", sys.argv[1], "--out", sys.argv[2], "--jobs", sys.argv[3], "--nodes", "net",
+               "--format", "step,brep", "-q"]))
 """
 
 

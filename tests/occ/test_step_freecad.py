@@ -63,8 +63,9 @@ def test_freecad_opens_a_lean_fabrication_file(tmp_path):
     assert r["solids"] == solids + (1 if net.mesh.is_closed else 0) and r["faces"] == faces
     assert "BSplineSurface" in r["surfaces"] and "Plane" in r["surfaces"]
     assert r["max_edge_tolerance"] <= 1e-6
-    # panels and beams are written from their descriptions (cyclidic_cad.exchange.step_records):
-    # FreeCAD 0.20 (OCCT 7.6) reads them as groups of named, valid solids
-    for g in ("panels", "beams", "members"):
+    # panels, beams, members and nodes are written from their descriptions
+    # (cyclidic_cad.exchange.step_records, .step_members): FreeCAD 0.20 (OCCT 7.6) reads them as
+    # groups of named, valid solids
+    for g in ("panels", "beams", "members", "nodes"):
         want = list(getattr(m, g).names)
         assert r["groups"][g]["names"] == want and r["groups"][g]["valid_solids"] == len(want)

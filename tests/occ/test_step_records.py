@@ -123,8 +123,9 @@ def _cone_net():
 
 @pytest.mark.parametrize("case", ["crease", "cone"])
 def test_the_same_parts_as_occts_translation(tmp_path, case):
-    """Panels, beams and members (revolved on cones, cylinders and planes; prisms on the cone's
-    straight generators) from their descriptions: valid, the volumes and face types of OCCT's."""
+    """Panels, beams, members (revolved on cones, cylinders and planes; prisms on the cone's
+    straight generators) and node cylinders from their descriptions: valid, the volumes and face
+    types of OCCT's, in the model's group order."""
     from tests.fabrication.nets import nets as fab_nets
     net = fab_nets()["crease"] if case == "crease" else _cone_net()
     k = 1.0 if case == "crease" else 20.0
@@ -136,18 +137,19 @@ def test_the_same_parts_as_occts_translation(tmp_path, case):
         Group(g.name, g.solids(), color=g.color, layer=g.layer, names=g.names) for g in model.groups]))
     a, b = xcaf(fast)[0], xcaf(slow)[0]
     # OCCT's groups first, then the ones written from descriptions (their occurrences follow OCCT's)
-    occt = [g for g in ("surface", "creases", "nodes") if g in b]
-    assert list(a) == occt + ["panels", "beams", "members"]
-    assert list(b) == occt[:-1] + ["panels", "beams", "members", "nodes"]
-    for g in ("panels", "beams", "members"):
+    assert list(a) == list(b) == [g for g in ("surface", "creases", "panels", "beams", "members", "nodes") if g in b]
+    for g in ("panels", "beams", "members", "nodes"):
         assert [n for n, _, _ in a[g]] == [n for n, _, _ in b[g]] == list(getattr(fab, g).names)
         assert all(BRepCheck_Analyzer(s).IsValid() for _, _, s in a[g])
         va = np.array([volume(s) for _, _, s in a[g]])
         vb = np.array([volume(s) for _, _, s in b[g]])
         assert np.allclose(va, vb, rtol=1e-10)
         assert [sorted(S.face_types(s)) for _, _, s in a[g]] == [sorted(S.face_types(s)) for _, _, s in b[g]]
-        if g != "members":
+        if g in ("panels", "beams"):
             assert np.allclose(va, getattr(fab, g).volumes(), rtol=1e-10)
+        if g == "nodes":   # cylinders: pi r^2 h
+            n = fab.nodes
+            assert np.allclose(va, np.pi * n.radius ** 2 * n.heights(), rtol=1e-10)
         assert np.allclose([c for _, c, _ in a[g]], [c for _, c, _ in b[g]], atol=1e-9)
     import os
     assert os.path.getsize(fast) < 0.75 * os.path.getsize(slow)
