@@ -103,10 +103,11 @@ def parser() -> argparse.ArgumentParser:
                    help="the surface, the panel layout and the picture only (NAME.png, NAME.report.json): no "
                    "beams, members or solids, no OCCT")
     b.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
-                   help="worker processes for the per-solid stages (default: every core; 1: serial)")
+                   help="worker processes for the checks of OCCT-built solids (brep, glb, stl; default: every "
+                   "core; 1: serial); the STEP check always runs in its own process")
     b.add_argument("--full-check", action="store_true",
-                   help="check every solid before writing and transfer every group of the written STEP file "
-                   "(default: a sample, see docs/build.md)")
+                   help="check every OCCT-built solid, and parse the whole written STEP file and read back its "
+                   "whole surface and every solid (default: a stated sample, see docs/build.md)")
     b.add_argument("--quiet", "-q", action="store_true", help="print nothing on success")
 
     c = sub.add_parser("check", help="validate an input and print per-face residuals and any problem",
