@@ -620,7 +620,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                 if opts.check_step:
                     checker = _StepCheck()
                 with T("step"), status("writing STEP", progress_stream):
-                    export_step(path("step"), model, unit=out_unit, name=name, manifest=manifest)
+                    export_step(path("step"), model, unit=out_unit, name=name, manifest=manifest, jobs=jobs)
                 written.append("step")
                 if opts.check_step:  # re-read in a second process while the other files are written
                     from ..occ.step import step_product_names

@@ -39,6 +39,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import operator
+
 import numpy as np
 
 __all__ = ["StepRecords", "StepContext", "Ref", "Enum", "DERIVED", "encode", "real", "string",
@@ -450,15 +452,16 @@ def part_records(rec: StepRecords, ctx: StepContext, group_ids: tuple, name: str
 
 
 def planar_part_records(rec: StepRecords, ctx: StepContext, group: str, solids, names=None,
-                        color=(0.5, 0.5, 0.5), occurrence_start: int = 1) -> PlanarPartIds:
+                        color=(0.5, 0.5, 0.5), occurrence_start: int = 1, jobs: int = 1) -> PlanarPartIds:
     """Add the group assembly ``group`` (a product under ``ctx.parent_pd``) and one named,
     coloured part per solid of ``solids`` (a :class:`~cyclidic_cad.fabrication.solids.PlanarSolids`:
     ``vertices (k, nv, 3)``, outward ``planes (k, nf, 4)``, face loops) to ``rec``.
 
     ``names``: one per solid (default ``solids.names``); ``color``: the group's RGB in ``[0, 1]``;
     ``occurrence_start``: the first ``NEXT_ASSEMBLY_USAGE_OCCURRENCE`` id (a counter that the
-    caller keeps unique in the file).  Raises ``ValueError`` for a solid with a zero-length edge
-    or a non-finite coordinate, naming the solid.
+    caller keeps unique in the file); ``jobs``: processes that make the solids' text (forked
+    workers, the same text as one).  Raises ``ValueError`` for a solid with a zero-length edge or
+    a non-finite coordinate, naming the solid.
     """
     V = np.asarray(solids.vertices, dtype=float)
     P = np.asarray(solids.planes, dtype=float)
@@ -477,46 +480,111 @@ def planar_part_records(rec: StepRecords, ctx: StepContext, group: str, solids, 
     text, ids, reals, n, where = _cached_template(solids.faces)
     first = rec.reserve(n * k)
     starts = first + n * np.arange(k)
-    # the reals: vertices, unit edge directions (first -> second vertex), unit outward normals
     edges, _ = _topology(tuple(tuple(int(i) for i in f) for f in solids.faces))
-    D = V[:, edges[:, 1]] - V[:, edges[:, 0]]
-    L = np.linalg.norm(D, axis=2)
+    L = np.linalg.norm(V[:, edges[:, 1]] - V[:, edges[:, 0]], axis=2)
     if not (L > 0).all():
         i, e = np.argwhere(~(L > 0))[0]
         raise ValueError(f"group {group!r}: solid {int(i)} ({names[i]}) has a zero-length edge "
                          f"{edges[e].tolist()}")
-    D = D / L[..., None]
-    N = P[:, :, :3] / np.linalg.norm(P[:, :, :3], axis=2, keepdims=True)
-    kinds = np.array(reals)
-    src = [V, D, N]
-    R = np.empty((k, len(reals)))
-    for kind in range(3):
-        sel = np.nonzero(kinds[:, 0] == kind)[0]
-        R[:, sel] = src[kind][:, kinds[sel, 1], kinds[sel, 2]]
-    rs = _reals(R)
-    nr = len(reals)
-    # the template's fields in order: '%d' the next id (the solid's start plus an offset, or a
-    # shared id by its negative code), '%s' the next real unless the id list names a string there
     codes = {-1: ctx.parent_pd, -2: ctx.parent_rep, -3: ctx.origin, -4: ctx.geometric_context,
              -5: ctx.product_context, -6: ctx.pd_context, -7: gpd, -8: grep, -9: idt, -10: psa}
-    out_cols = _fields(text, ids)
-    cols = np.empty((k, len(out_cols)), dtype=object)
-    rs = np.array(rs, dtype=object).reshape(k, nr)
-    names_s = [string(s) for s in names]
-    occ = [string(str(occurrence_start + 1 + i)) for i in range(k)]
-    for c, spec in enumerate(out_cols):
-        if spec[0] == "id":
-            off = spec[1]
-            cols[:, c] = (starts + off).tolist() if off >= 0 else codes[off]
-        elif spec[0] == "real":
-            cols[:, c] = rs[:, spec[1]]
-        elif spec[0] == "name":
-            cols[:, c] = names_s
-        else:
-            cols[:, c] = occ
-    for i, row in enumerate(cols.tolist()):
-        rec.extend(text % tuple(row), ("solid", group, i))
+    job = _SolidTexts(text, _fields(text, ids), np.array(reals), codes, edges, V, P, starts, names, occurrence_start)
+    for i, t in enumerate(job.run(jobs)):
+        rec.extend(t, ("solid", group, i))
     return PlanarPartIds(starts + where["brep"], starts + where["styled"], starts + where["product"], gpd, grep)
+
+
+class _SolidTexts:
+    """The record text of every solid of one planar group, from its template: :meth:`texts`
+    for a range of solids, :meth:`run` for all of them, in forked worker processes if asked
+    (the text of a solid depends only on the solid: the same bytes with any number of jobs)."""
+
+    def __init__(self, text, cols, kinds, codes, edges, V, P, starts, names, occurrence_start):
+        self.text, self.cols, self.kinds, self.codes, self.edges = text, cols, kinds, codes, edges
+        self.V, self.P, self.starts, self.names, self.occ0 = V, P, starts, names, occurrence_start
+
+    def texts(self, lo: int, hi: int) -> list:
+        V, P = self.V[lo:hi], self.P[lo:hi]
+        k = hi - lo
+        # the reals: vertices, unit edge directions (first -> second vertex), unit outward normals
+        D = V[:, self.edges[:, 1]] - V[:, self.edges[:, 0]]
+        D = D / np.linalg.norm(D, axis=2)[..., None]
+        N = P[:, :, :3] / np.linalg.norm(P[:, :, :3], axis=2, keepdims=True)
+        kinds, src = self.kinds, (V, D, N)
+        R = np.empty((k, len(kinds)))
+        for kind in range(3):
+            sel = np.nonzero(kinds[:, 0] == kind)[0]
+            R[:, sel] = src[kind][:, kinds[sel, 1], kinds[sel, 2]]
+        rs = _reals(R)
+        nr = len(kinds)
+        # the template's fields in order, gathered from [ids..., reals..., name, occurrence]:
+        # '%d' an id (the solid's start plus an offset, or a shared id by its negative code),
+        # '%s' a real, the name or the occurrence's number
+        id_cols = [spec[1] for spec in self.cols if spec[0] == "id"]
+        own = np.array([off for off in id_cols if off >= 0])
+        ids = (self.starts[lo:hi, None] + own[None, :]).tolist() if len(own) else [[] for _ in range(k)]
+        shared = [self.codes[off] for off in id_cols if off < 0]
+        n_own = len(own)
+        order, io, js = [], 0, 0
+        for spec in self.cols:
+            if spec[0] == "id":
+                if spec[1] >= 0:
+                    order.append(io)
+                    io += 1
+                else:
+                    order.append(n_own + nr + 2 + js)
+                    js += 1
+            elif spec[0] == "real":
+                order.append(n_own + spec[1])
+            elif spec[0] == "name":
+                order.append(n_own + nr)
+            else:
+                order.append(n_own + nr + 1)
+        gather = operator.itemgetter(*order)
+        text = self.text
+        names = self.names
+        out = []
+        for i in range(k):
+            row = ids[i] + rs[i * nr:(i + 1) * nr] + [string(names[lo + i]), string(str(self.occ0 + 1 + lo + i))] + shared
+            out.append(text % gather(row))
+        return out
+
+    def run(self, jobs: int = 1) -> list:
+        """The texts of all solids; ``jobs > 1``: chunks in ``jobs - 1`` forked processes while
+        this one makes the first chunk (only where ``fork`` exists and the group is large)."""
+        k = len(self.starts)
+        if jobs <= 1 or k < _PARALLEL_MIN or "fork" not in _mp_methods():
+            return self.texts(0, k)
+        import multiprocessing as mp
+        cuts = np.linspace(0, k, jobs + 1).astype(int)   # this process makes the first share
+        ranges = [(int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
+        global _JOB
+        _JOB = self
+        try:
+            with mp.get_context("fork").Pool(jobs - 1) as pool:
+                pending = pool.map_async(_run_range, ranges[1:])
+                head = self.texts(*ranges[0])
+                rest = pending.get()
+        finally:
+            _JOB = None
+        out = head
+        for part in rest:
+            out.extend(part)
+        return out
+
+
+#: groups with fewer solids are written in this process whatever ``jobs`` is
+_PARALLEL_MIN = 2000
+_JOB = None
+
+
+def _run_range(r):
+    return _JOB.texts(*r)
+
+
+def _mp_methods():
+    import multiprocessing as mp
+    return mp.get_all_start_methods()
 
 
 def _ref_list(ids) -> str:

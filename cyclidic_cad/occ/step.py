@@ -57,7 +57,8 @@ ORIGINATING_SYSTEM = f"cyclidic_cad {__version__}"
 
 def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", name: str | None = None,
                 author: str = "", organization: str = "", description: str | None = None,
-                pcurves: bool = False, manifest: dict | None = None, _baseline: bool = False) -> str:
+                pcurves: bool = False, manifest: dict | None = None, jobs: int = 1,
+                _baseline: bool = False) -> str:
     """Write a STEP file through XCAF and return its path.
 
     ``model_or_groups``: a :class:`~cyclidic_cad.occ.export.Model`, a :class:`NetShape`, a list
@@ -80,6 +81,9 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
     unsampled solids written from descriptions (:func:`~cyclidic_cad.exchange.step_records.sample_rule`,
     :data:`SAMPLE_PER_GROUP` per group, first and last included) and their groups' presentation
     records (which list every part).
+
+    ``jobs``: processes that make the text of the large planar groups (``jobs - 1`` forked
+    workers beside this one; the file is the same bytes with any number).
     """
     model = as_model(model_or_groups, name)
     check_step_names(model)
@@ -129,7 +133,7 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
         if _baseline:
             _write_model_buffered(writer, tmp)
         elif planar:
-            info = _write_model_with_records(writer, tmp, model.name, planar)
+            info = _write_model_with_records(writer, tmp, model.name, planar, jobs)
         else:
             info = _write_model(writer, tmp)
         if manifest is not None and not _baseline:
@@ -290,7 +294,7 @@ def _numbers(model, entities) -> list:
     raise RuntimeError("entities of the root assembly are missing from the translated STEP model")
 
 
-def _write_model_with_records(writer, path, root_name: str, groups):
+def _write_model_with_records(writer, path, root_name: str, groups, jobs: int = 1):
     """OCCT's records of the translated model (its header and data entities, printed by OCCT
     into the file) followed by the records of the planar ``groups`` generated from their
     descriptions by :mod:`cyclidic_cad.exchange.step_records`, numbered after OCCT's and hung
@@ -309,9 +313,9 @@ def _write_model_with_records(writer, path, root_name: str, groups):
     for g in groups:
         write = (member_part_records if isinstance(g.description, MemberSet) else
                  node_part_records if isinstance(g.description, NodeSet) else planar_part_records)
+        extra = {"jobs": jobs} if write is planar_part_records else {}
         ids = write(rec, ctx, g.name, g.description, names=g.names,
-                                  color=g.color if g.color is not None else (0.8, 0.8, 0.8),
-                                  occurrence_start=occurrence)
+                    color=g.color if g.color is not None else (0.8, 0.8, 0.8), occurrence_start=occurrence, **extra)
         occurrence += len(g) + 1
         presentation_records(rec, ctx, ids, g.layer, g.name)
     sw = StepData_StepWriter(model)

@@ -153,3 +153,28 @@ def test_the_same_parts_as_occts_translation(tmp_path, case):
         assert np.allclose([c for _, c, _ in a[g]], [c for _, c, _ in b[g]], atol=1e-9)
     import os
     assert os.path.getsize(fast) < 0.75 * os.path.getsize(slow)
+
+
+def test_parallel_and_serial_records_are_the_same_bytes(tmp_path):
+    """A group large enough to be written by forked workers (jobs=2) gives the records of one
+    process, byte for byte, and reads back as the same valid solids."""
+    from cyclidic_cad.exchange import step_records as R
+    rng = np.random.default_rng(3)
+    n = R._PARALLEL_MIN + 500
+    planar = boxes(rng.uniform(0.5, 2.0, size=(n, 3)), origin=(1.0, 2.0, 3.0))
+    res = build_shell(nets.creased_random())
+    texts, manifests = [], []
+    for jobs in (1, 2):
+        model = Model("m", res.groups() + [Group("panels", None, description=planar)])
+        m: dict = {}
+        path = export_step(tmp_path / f"j{jobs}.step", model, manifest=m, jobs=jobs)
+        raw = open(path, "rb").read()
+        texts.append(raw[raw.rindex(b"\n", 0, raw.index(b"=PRODUCT('panels'")):])
+        manifests.append(m)
+    assert texts[0] == texts[1] and len(texts[0]) > 1000 * n
+    rel = [[(a - m["keep"][0][1], b - m["keep"][0][1]) for a, b in m["keep"][1:]] for m in manifests]
+    assert rel[0] == rel[1] and len(rel[0]) >= 16   # the same sampled solids at the same places
+    got = read_step(tmp_path / "j2.step").groups["panels"]
+    assert [nm for nm, _ in got] == planar.names
+    for k in (0, n // 2, n - 1):
+        assert BRepCheck_Analyzer(got[k][1]).IsValid()
