@@ -254,17 +254,8 @@ def sample_rule(n: int, k: int) -> np.ndarray:
 
 def _topology(faces):
     """``edges (ne, 2)`` (a < b) and per face ``[(edge, forward)]`` of face loops."""
-    edges, index, loops = [], {}, []
-    for loop in faces:
-        parts = []
-        for k in range(len(loop)):
-            a, b = int(loop[k]), int(loop[(k + 1) % len(loop)])
-            e = (min(a, b), max(a, b))
-            if e not in index:
-                index[e] = len(edges)
-                edges.append(e)
-            parts.append((index[e], a < b))
-        loops.append(parts)
+    from ..fabrication.solids import loop_edges
+    edges, loops = loop_edges(faces)
     return np.array(edges, dtype=int), loops
 
 

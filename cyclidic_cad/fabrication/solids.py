@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import CyclidicInputError
 
 __all__ = ["PlanarSolids", "MemberSet", "NodeSet", "FabricationError", "PANEL_FACES", "BEAM_FACES",
-           "intersect_planes", "polyhedron_volumes", "member_profiles", "rotate_about"]
+           "intersect_planes", "polyhedron_volumes", "loop_edges", "member_profiles", "rotate_about"]
 
 
 class FabricationError(CyclidicInputError):
@@ -47,6 +47,35 @@ PANEL_FACE_NAMES = ("bottom", "top", "side0", "side1", "side2", "side3")
 BEAM_FACES = ((1, 3, 9, 7), (0, 4, 10, 6, 8, 2), (2, 8, 9, 3), (4, 5, 11, 10),
               (0, 2, 3, 1), (0, 1, 5, 4), (6, 7, 9, 8), (6, 10, 11, 7), (7, 11, 5, 1))
 BEAM_FACE_NAMES = ("top+", "bottom", "side+", "side-", "end0+", "end0-", "end1+", "end1-", "top-")
+
+
+_LOOP_EDGES: dict = {}
+
+
+def loop_edges(faces) -> tuple:
+    """The edges of a face-loop topology: ``(edges, loops)``, ``edges`` the vertex pairs
+    ``(a, b)`` (``a < b``) in the order the loops first meet them, ``loops[f]`` face ``f``'s
+    edges in order as ``(edge, forward)`` (``forward``: the loop runs ``a -> b``).  Cached per
+    topology (read-only tuples).
+
+    >>> loop_edges(((0, 1, 2), (0, 2, 3)))
+    (((0, 1), (1, 2), (0, 2), (2, 3), (0, 3)), (((0, True), (1, True), (2, False)), ((2, True), (3, True), (4, False))))
+    """
+    key = tuple(tuple(int(i) for i in f) for f in faces)
+    if key not in _LOOP_EDGES:
+        edges, index, loops = [], {}, []
+        for loop in key:
+            parts = []
+            for k in range(len(loop)):
+                a, b = loop[k], loop[(k + 1) % len(loop)]
+                e = (min(a, b), max(a, b))
+                if e not in index:
+                    index[e] = len(edges)
+                    edges.append(e)
+                parts.append((index[e], a < b))
+            loops.append(tuple(parts))
+        _LOOP_EDGES[key] = (tuple(edges), tuple(loops))
+    return _LOOP_EDGES[key]
 
 
 def intersect_planes(A, B, C):

@@ -45,7 +45,7 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_Solid, TopoDS_Vertex, TopoDS_Wire
 
 from ..fabrication.model import COLORS, FabricationModel
-from ..fabrication.solids import MemberSet, NodeSet, PlanarSolids
+from ..fabrication.solids import MemberSet, NodeSet, PlanarSolids, loop_edges
 from .export import Group, Model
 
 __all__ = ["planar_solid", "planar_solids", "member_solid", "member_solids", "node_solid", "node_solids",
@@ -62,26 +62,9 @@ def _tolerance(points) -> float:
     return max(1e-7, 1e-9 * float(np.ptp(points, axis=0).max()))
 
 
-_TOPOLOGY: dict = {}
-
-
 def _topology(faces):
     """Edges ``[(a, b)]`` (a < b) of a face-loop topology and, per face, ``[(edge, forward)]``."""
-    key = tuple(tuple(f) for f in faces)
-    if key not in _TOPOLOGY:
-        edges, index, loops = [], {}, []
-        for loop in key:
-            parts = []
-            for k in range(len(loop)):
-                a, b = loop[k], loop[(k + 1) % len(loop)]
-                e = (min(a, b), max(a, b))
-                if e not in index:
-                    index[e] = len(edges)
-                    edges.append(e)
-                parts.append((index[e], a < b))
-            loops.append(parts)
-        _TOPOLOGY[key] = (edges, loops)
-    return _TOPOLOGY[key]
+    return loop_edges(faces)
 
 
 def _planar(V, faces, planes, tol) -> TopoDS_Solid:
