@@ -141,32 +141,11 @@ def test_check_step_transfers_only_the_named_group(tmp_path):
 
 
 def test_layer_names_and_members_read_back_through_xcaf(tmp_path):
-    from OCP.STEPCAFControl import STEPCAFControl_Reader
-    from OCP.TCollection import TCollection_ExtendedString
-    from OCP.TDF import TDF_LabelSequence
-    from OCP.TDocStd import TDocStd_Document
-    from OCP.XCAFApp import XCAFApp_Application
-    from OCP.XCAFDoc import XCAFDoc_DocumentTool, XCAFDoc_LayerTool
+    from .test_step_records import xcaf
     boxes = [BRepPrimAPI_MakeBox(1.0 + i, 2.0, 3.0).Shape() for i in range(5)]
     model = Model("m", [Group("beams", boxes[:3], layer="Träger's \\ layer"), Group("nodes", boxes[3:])])
     path = export_step(tmp_path / "a.step", model)
-    doc = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
-    XCAFApp_Application.GetApplication_s().InitDocument(doc)
-    r = STEPCAFControl_Reader()
-    r.SetLayerMode(True)
-    r.ReadFile(str(path))
-    assert r.Transfer(doc)
-    lt = XCAFDoc_DocumentTool.LayerTool_s(doc.Main())
-    labels = TDF_LabelSequence()
-    lt.GetLayerLabels(labels)
-    got = {}
-    for i in range(1, labels.Length() + 1):
-        name = TCollection_ExtendedString()
-        lt.GetLayer(labels.Value(i), name)
-        shapes = TDF_LabelSequence()
-        XCAFDoc_LayerTool.GetShapesOfLayer_s(labels.Value(i), shapes)
-        got[name.ToExtString()] = shapes.Length()
-    assert got == {"Träger's \\ layer": 3, "nodes": 2}
+    assert xcaf(path)[1] == {"Träger's \\ layer": 3, "nodes": 2}
 
 
 def test_names_outside_ascii_round_trip(tmp_path):
