@@ -5,7 +5,9 @@ forked from the build (sharing its fabrication model, copy-on-write) and rebuild
 check from its numpy description with the same deterministic builder
 (:mod:`cyclidic_cad.occ.solids`), then run ``BRepCheck_Analyzer`` on it; the build's process
 checks its share of the chunks on the shapes it built.  The result (the sorted list of invalid solids) does not depend
-on the number of workers.  The solids written to STEP are built once, in the build's process.
+on the number of workers.  The check only concerns the OCCT solids a build makes for BREP, GLB
+and STL files: the STEP file is written from the descriptions (:mod:`cyclidic_cad.exchange.step_records`)
+and its solids are checked by re-reading it (:mod:`cyclidic_cad.cli.stepcheck`).
 
 Which solids are checked (:func:`solid_sample`): every solid with ``--full-check``; otherwise in
 each group every :data:`PLANAR_STRIDE`-th panel or beam (flat faces from one routine, whose

@@ -613,7 +613,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             # built only for the formats that tessellate or copy OCCT shapes
             shapes_needed = any(f in fmts for f in ("brep", "glb", "stl"))
             model, solid_check = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs,
-                                            opts.full_check, src.regions, planar_shapes=shapes_needed)
+                                            opts.full_check, src.regions, occ_shapes=shapes_needed)
             if "step" in fmts:
                 from ..occ import export_step
                 manifest: dict = {}
@@ -838,7 +838,7 @@ def _staging(out_dir: str, name: str):
 
 
 def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, full_check: bool = False,
-               regions=None, planar_shapes: bool = True):
+               regions=None, occ_shapes: bool = True):
     from ..occ import Group, Model, build_shell
     with T("shell"), status("building faces", stream):
         shell = build_shell(net)
@@ -870,12 +870,12 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
     if fab is not None:
         from ..fabrication.model import COLORS
         from ..occ import solids as S
-        items, planar = [], []
+        items, described = [], []
         for gname, obj, fn in (("panels", fab.panels, S.planar_solid), ("beams", fab.beams, S.planar_solid),
                                ("members", fab.members, S.member_solid), ("nodes", fab.nodes, S.node_solid)):
             if obj is not None and len(obj):
-                if not planar_shapes:
-                    planar.append((gname, obj))   # written from the description, checked in the STEP re-read
+                if not occ_shapes:
+                    described.append((gname, obj))   # written from the description, checked in the STEP re-read
                 else:
                     items.append((gname, obj, fn))
         total = sum(len(o) for _, o, _ in items)
@@ -888,7 +888,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
                 >= parallel.MIN_PARALLEL:
             with T("solid_check"):
                 pending = parallel.start_check_solids(items, jobs, full_check)
-        for gname, obj in planar:
+        for gname, obj in described:
             groups.append(Group(gname, None, color=COLORS[gname], names=list(obj.names), description=obj))
         with T("solids"), Progress("solids", total, stream=stream) as bar:
             invalid = 0
@@ -914,7 +914,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
             report["solid_check"] = {"checked": chk["checked"], "total": chk["total"], "full": chk["full"],
                                      "jobs": chk["jobs"], "invalid": [f"{g}[{i}]" for g, i in chk["invalid"][:20]],
                                      # their solids are not built: the STEP re-read checks the written ones
-                                     "from_step_records": [g for g, _ in planar]}
+                                     "from_step_records": [g for g, _ in described]}
         solid_check_done.kill = pending.kill
         return Model(name, groups), solid_check_done
     return Model(name, groups), None

@@ -178,11 +178,9 @@ class StepStructure:
         front = np.unique(np.asarray(seeds, dtype=np.int64))
         seen[front] = True
         while len(front):
-            a, b = indptr[front], indptr[front + 1]
-            cnt = b - a
-            if not cnt.sum():
+            flat = _ranges(indptr, front)
+            if not len(flat):
                 break
-            flat = np.repeat(a - np.cumsum(np.r_[0, cnt[:-1]]), cnt) + np.arange(cnt.sum())
             nxt = np.unique(adj[flat])
             front = nxt[~seen[nxt]]
             seen[front] = True
@@ -248,8 +246,7 @@ def _shell_topology(st: StepStructure, entities) -> str | None:
     loops = np.intersect1d(entities, st.types("EDGE_LOOP"))
     ec = st.types("EDGE_CURVE")
     if len(oe):
-        refs = adj[np.concatenate([np.arange(indptr[i], indptr[i + 1]) for i in oe.tolist()])] \
-            if len(oe) < 64 else adj[_ranges(indptr, oe)]
+        refs = adj[_ranges(indptr, oe)]
         used = refs[np.isin(refs, ec)]
         ids, counts = np.unique(used, return_counts=True)
         if len(used) != len(oe):

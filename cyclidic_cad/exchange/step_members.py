@@ -32,22 +32,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..fabrication.solids import rotate_about
+from ..vectors import unit
 from .step_records import PlanarPartIds, StepContext, StepRecords, _reals, group_records, part_records, real
 
 __all__ = ["member_part_records", "member_breps", "node_part_records"]
-
-
-def _unit(v):
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _rot(x, C, A, c, s):
-    """Points ``x (k, n, 3)`` turned about the lines ``(C, A) (k, 3)`` by the angles with cosines
-    ``c`` and sines ``s`` ``(k,)`` (right-hand rule)."""
-    r = x - C[:, None]
-    a = A[:, None]
-    return C[:, None] + c[:, None, None] * r + s[:, None, None] * np.cross(a, r) + \
-        (1 - c)[:, None, None] * np.sum(a * r, axis=-1, keepdims=True) * a
 
 
 def _newell(P):
@@ -112,18 +101,18 @@ class _Prisms:
         centre = V.mean(axis=1)
         loops = np.array(_PRISM_LOOPS)
         F = V[:, loops]                                     # (k, 6, 4, 3)
-        n = _unit(_newell(F))
+        n = unit(_newell(F))
         flip = np.einsum("kfi,kfi->kf", n, F.mean(axis=2) - centre[:, None]) < 0
         self.flip = flip
         n = np.where(flip[..., None], -n, n)
         edges = sorted({(min(a, b), max(a, b)) for lp in _PRISM_LOOPS for a, b in zip(lp, lp[1:] + lp[:1])})
         self.edges = edges
         E = np.array(edges)
-        D = _unit(V[:, E[:, 1]] - V[:, E[:, 0]])
+        D = unit(V[:, E[:, 1]] - V[:, E[:, 0]])
         # the reference direction of each face plane: its first edge in the (possibly reversed) loop
         first = np.where(flip, loops[None, :, 3], loops[None, :, 0])
         second = np.where(flip, loops[None, :, 2], loops[None, :, 1])
-        R = _unit(np.take_along_axis(V, second[..., None], 1) - np.take_along_axis(V, first[..., None], 1))
+        R = unit(np.take_along_axis(V, second[..., None], 1) - np.take_along_axis(V, first[..., None], 1))
         self.first = first.tolist()
         self.V, self.D, self.N, self.R = _triples(V), _triples(D), _triples(n), _triples(R)
         self.flip = flip.tolist()
@@ -153,13 +142,12 @@ class _Revolved:
     def __init__(self, members, idx):
         P = np.asarray(members.profile, dtype=float)[idx]
         C = np.asarray(members.axis_point, dtype=float)[idx]
-        A = _unit(np.asarray(members.axis_dir, dtype=float)[idx])
+        A = unit(np.asarray(members.axis_dir, dtype=float)[idx])
         th = np.asarray(members.angle, dtype=float)[idx]
         neg = th < 0          # the same revolution about the reversed axis: arcs in the positive sense
         A = np.where(neg[:, None], -A, A)
         th = np.abs(th)
-        c, s = np.cos(th), np.sin(th)
-        Q = _rot(P, C, A, c, s)
+        Q = rotate_about(P, C[:, None], A[:, None], th[:, None, None])
         rel = P - C[:, None]
         z = np.einsum("kni,ki->kn", rel, A)
         radial = rel - z[..., None] * A[:, None]
@@ -170,17 +158,20 @@ class _Revolved:
         Y = np.cross(A, X)
         eps = float(getattr(members, "eps", 1e-9))
         k1 = [1, 2, 3, 0]
-        Dstart = _unit(P[:, k1] - P)
-        Dend = _unit(Q[:, k1] - Q)
+        Dstart = unit(P[:, k1] - P)
+        Dend = unit(Q[:, k1] - Q)
         centres = C[:, None] + z[..., None] * A[:, None]
-        out_s, out_e = -Y, c[:, None] * Y - s[:, None] * X
+        out_s, out_e = -Y, np.cos(th)[:, None] * Y - np.sin(th)[:, None] * X
         fw_s = np.einsum("ki,ki->k", _newell(P), out_s) > 0
         fw_e = np.einsum("ki,ki->k", _newell(Q), out_e) > 0
-        ch, sh = np.cos(0.5 * th), np.sin(0.5 * th)
-        rho = _rot((C + X)[:, None], C, A, ch, sh)[:, 0] - C
+        half = 0.5 * th[:, None, None]
+
+        def turn(x):   # points (k, n, 3) turned halfway about each member's axis
+            return rotate_about(x, C[:, None], A[:, None], half)
+        rho = turn((C + X)[:, None])[:, 0] - C
         mid = 0.5 * (P + P[:, k1])
         centroid = P.mean(axis=1, keepdims=True)
-        out = _rot(mid, C, A, ch, sh) - _rot(centroid, C, A, ch, sh)
+        out = turn(mid) - turn(centroid)
         dz, dr = z[:, k1] - z, r[:, k1] - r
         ln = np.hypot(dz, dr)
         kind = np.where(np.abs(dz) <= eps * ln, 0, np.where(np.abs(dr) <= eps * ln, 1, 2))   # plane, cylinder, cone
@@ -191,7 +182,7 @@ class _Revolved:
                           np.where((kind == 1)[..., None], rho[:, None],
                                    rho[:, None] - np.tan(np.abs(alpha))[..., None] * axis))
         u_dir = np.cross(A, rho)
-        v_dir = _rot(P[:, k1], C, A, ch, sh) - _rot(P, C, A, ch, sh)
+        v_dir = turn(P[:, k1]) - turn(P)
         self.loop_fw = (np.einsum("kji,kji->kj", np.cross(u_dir[:, None], v_dir), out) > 0).tolist()
         self.same = (np.einsum("kji,kji->kj", normal, out) > 0).tolist()
         self.kind = kind.tolist()
@@ -308,7 +299,7 @@ def node_part_records(rec: StepRecords, ctx: StepContext, group: str, nodes, nam
     if len(names) != k:
         raise ValueError(f"group {group!r}: {len(names)} names for {k} nodes")
     B = np.asarray(nodes.base, dtype=float).reshape(k, 3)
-    A = _unit(np.asarray(nodes.axis, dtype=float).reshape(k, 3))
+    A = unit(np.asarray(nodes.axis, dtype=float).reshape(k, 3))
     H = nodes.heights()
     r = float(nodes.radius)
     bad = np.nonzero(~(np.isfinite(B).all(axis=1) & np.isfinite(A).all(axis=1) & (H > 0)))[0]
@@ -317,7 +308,7 @@ def node_part_records(rec: StepRecords, ctx: StepContext, group: str, nodes, nam
         raise ValueError(f"node {i} ({names[i]}) has a non-finite or empty cylinder")
     # a reference direction perpendicular to each axis (OCCT's gp_Ax2 choice does not matter)
     helper = np.where((np.abs(A[:, 2]) < 0.9)[:, None], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])
-    X = _unit(np.cross(helper, A))
+    X = unit(np.cross(helper, A))
     T = B + H[:, None] * A
     vb, vt = B + r * X, T + r * X
     trip = {key: _triples(v) for key, v in (("B", B), ("T", T), ("A", A), ("X", X), ("vb", vb), ("vt", vt))}

@@ -590,14 +590,14 @@ def presentation_records(rec: StepRecords, ctx: StepContext, parts: PlanarPartId
                          group: str = "") -> None:
     """The group's product category (``'part'``), its presentation representation listing the
     parts' ``STYLED_ITEM`` s (their colour) and its ``PRESENTATION_LAYER_ASSIGNMENT`` ``layer``
-    listing their solids (tagged ``("presentation", group)``: they list every part)."""
+    listing their solids (tagged ``("presentation", group)``: they list every part); nothing for
+    a group without parts."""
+    if not len(parts.products):   # an empty group: nothing to list (the schema wants one item at least)
+        return
     i = rec.reserve(3)
     tag = ("presentation", group)
     rec.extend("#%d=PRODUCT_RELATED_PRODUCT_CATEGORY('part',$,%s);\n" % (i, _ref_list(parts.products)), tag)
-    if len(parts.styled):
-        rec.extend("#%d=MECHANICAL_DESIGN_GEOMETRIC_PRESENTATION_REPRESENTATION('',%s,#%d);\n"
-                   % (i + 1, _ref_list(parts.styled), ctx.geometric_context), tag)
-        rec.extend("#%d=PRESENTATION_LAYER_ASSIGNMENT(%s,'visible',%s);\n" % (i + 2, string(layer),
-                                                                             _ref_list(parts.breps)), tag)
-    else:
-        rec.next -= 2
+    rec.extend("#%d=MECHANICAL_DESIGN_GEOMETRIC_PRESENTATION_REPRESENTATION('',%s,#%d);\n"
+               % (i + 1, _ref_list(parts.styled), ctx.geometric_context), tag)
+    rec.extend("#%d=PRESENTATION_LAYER_ASSIGNMENT(%s,'visible',%s);\n" % (i + 2, string(layer),
+                                                                         _ref_list(parts.breps)), tag)

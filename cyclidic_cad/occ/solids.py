@@ -297,10 +297,10 @@ def face_types(shape) -> list:
 
 # ---------------------------------------------------------------------- groups and STEP
 def fabrication_groups(model: FabricationModel, colors: dict | None = None, layers: dict | None = None,
-                       planar_shapes: bool = True) -> list:
+                       occ_shapes: bool = True) -> list:
     """The ``panels``, ``beams``, ``members`` and ``nodes`` groups (those the model has) with
     their stable names, colours and layers.  The groups carry their kernel-neutral descriptions (``Group.description``: STEP writes them from it);
-    ``planar_shapes=False`` leaves their OCCT solids unbuilt until ``Group.solids()``."""
+    ``occ_shapes=False`` leaves their OCCT solids unbuilt until ``Group.solids()``."""
     colors = {**COLORS, **(colors or {})}
     layers = layers or {}
     groups = []
@@ -309,21 +309,21 @@ def fabrication_groups(model: FabricationModel, colors: dict | None = None, laye
         if obj is None or not len(obj):
             continue
         described = obj
-        shapes = build(obj) if planar_shapes else None
+        shapes = build(obj) if occ_shapes else None
         groups.append(Group(name, shapes, color=colors[name], layer=layers.get(name, name), names=list(obj.names),
                             description=described))
     return groups
 
 
 def fabrication_model(model: FabricationModel, name: str = "fabrication", surface=None, colors=None,
-                      layers=None, planar_shapes: bool = True) -> Model:
+                      layers=None, occ_shapes: bool = True) -> Model:
     """An :class:`~cyclidic_cad.occ.export.Model` with the fabrication groups (after the
     surface groups of a :class:`~cyclidic_cad.occ.shells.NetShape` if given): what
     :func:`~cyclidic_cad.occ.step.export_step` writes and what
     ``cyclidic_cad.integrations.cadquery.assembly`` / ``...build123d.compound`` turn into a
     cadquery assembly / build123d compound tree."""
     groups = (list(surface.groups()) if surface is not None else []) + fabrication_groups(model, colors, layers,
-                                                                                          planar_shapes)
+                                                                                          occ_shapes)
     return Model(name, groups)
 
 
@@ -334,4 +334,4 @@ def export_fabrication_step(path, model: FabricationModel, name: str = "fabricat
     ``panels``, ``beams``, ``members``, ``nodes`` -> one named, coloured part per solid, each
     group on its own layer."""
     from .step import export_step
-    return export_step(path, fabrication_model(model, name, surface, planar_shapes=False), unit=unit, **kw)
+    return export_step(path, fabrication_model(model, name, surface, occ_shapes=False), unit=unit, **kw)

@@ -1,10 +1,14 @@
-"""STEP files through XCAF: named product tree, colours, layers, unit, header; and reading back.
+"""STEP files: named product tree, colours, layers, unit, header; and reading back.
 
-Lean by default (measured in ``bench/bench_step.py``): no parameter curves on the edges
+Groups of OCCT shapes go through XCAF; groups with a kernel-neutral description (panels, beams,
+members, nodes: ``Group(..., description=)``) are written from it as records generated from
+entities (:mod:`cyclidic_cad.exchange.step_records`, :mod:`cyclidic_cad.exchange.step_members`),
+after OCCT's records and under OCCT's root product (docs/step.md).  OCCT's part is lean
+(measured in ``bench/bench_step.py``): no parameter curves on the edges
 (``write.surfacecurve.mode = 0``; readers rebuild them, exactly for the patch boundaries, which
-are iso-parameter lines) and the text printed by OCCT straight into the file instead of being
-held in memory several times.  The file is exactly what OCCT serialises (nothing in the text is edited):
-layers by OCCT's own layer pass, reals with 16 decimals through the writer's float format.
+are iso-parameter lines), the text printed by OCCT straight into the file, and nothing OCCT
+printed is edited: layers by OCCT's own layer pass, reals with 16 decimals through the
+writer's float format.
 Names OCCT's reader would not give back intact are refused (:func:`step_name_problem`).  :func:`check_step` is
 a cheap validity check of a written file that transfers only the named groups.
 
@@ -59,7 +63,8 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
                 author: str = "", organization: str = "", description: str | None = None,
                 pcurves: bool = False, manifest: dict | None = None, jobs: int = 1,
                 _baseline: bool = False) -> str:
-    """Write a STEP file through XCAF and return its path.
+    """Write a STEP file and return its path: the groups of OCCT shapes through XCAF, the groups
+    with a ``description`` from it (see the module docstring).
 
     ``model_or_groups``: a :class:`~cyclidic_cad.occ.export.Model`, a :class:`NetShape`, a list
     of :class:`Group`, a dict ``{group name: shapes}`` or one shape.  ``unit`` (``"m"`` or
@@ -96,10 +101,10 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
     # OCCT's records (cyclidic_cad.exchange.step_records, .step_members); OCCT translates the
     # others.  A model of described groups only is translated by OCCT (the records hang from a
     # root that OCCT made).
-    planar = [g for g in model.groups if g.description is not None and not _baseline]
+    described = [g for g in model.groups if g.description is not None and not _baseline]
     translated = [g for g in model.groups if g.description is None or _baseline]
     if not translated:
-        planar, translated = [], list(model.groups)
+        described, translated = [], list(model.groups)
     doc = make_document(Model(model.name, translated), unit)
     settings = {
         "write.step.schema": occ_schema,
@@ -132,8 +137,8 @@ def export_step(path, model_or_groups, unit: str = "m", schema: str = "AP214", n
             description or f"{model.name}: " + ", ".join(g.name for g in model.groups)))
         if _baseline:
             _write_model_buffered(writer, tmp)
-        elif planar:
-            info = _write_model_with_records(writer, tmp, model.name, planar, jobs)
+        elif described:
+            info = _write_model_with_records(writer, tmp, model.name, described, jobs)
         else:
             info = _write_model(writer, tmp)
         if manifest is not None and not _baseline:
@@ -296,7 +301,7 @@ def _numbers(model, entities) -> list:
 
 def _write_model_with_records(writer, path, root_name: str, groups, jobs: int = 1):
     """OCCT's records of the translated model (its header and data entities, printed by OCCT
-    into the file) followed by the records of the planar ``groups`` generated from their
+    into the file) followed by the records of the described ``groups`` generated from their
     descriptions by :mod:`cyclidic_cad.exchange.step_records`, numbered after OCCT's and hung
     under OCCT's root assembly; the file's first line and its last two are written here."""
     from OCP.StepData import StepData_WriterLib

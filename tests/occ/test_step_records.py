@@ -178,3 +178,49 @@ def test_parallel_and_serial_records_are_the_same_bytes(tmp_path):
     assert [nm for nm, _ in got] == planar.names
     for k in (0, n // 2, n - 1):
         assert BRepCheck_Analyzer(got[k][1]).IsValid()
+
+
+def test_a_real_mesh_built_into_records_reads_back_planar_and_valid(tmp_path):
+    """COMPAS's hypar quad mesh (MIT, tests/data/real/SOURCES.md), remeshed along its curvature
+    lines and built by the CLI: the written panels, beams and members read back by OCCT as valid
+    named solids whose plane faces hold their vertices (independent of the writer: the face's
+    plane from the file, the vertices from the file)."""
+    import json
+    import os
+    from OCP.BRep import BRep_Tool as BT
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Plane
+    from OCP.TopoDS import TopoDS as TD
+    from cyclidic_cad.cli import main
+    src = os.path.join(os.path.dirname(os.path.dirname(__file__)), "data", "real", "compas", "hypar.obj")
+    assert main(["build", src, "--out", str(tmp_path), "-q"]) == 0
+    rep = json.loads((tmp_path / "hypar.report.json").read_text())
+    assert rep["step_valid"] is True and rep["step_check"]["surface_faces"] == rep["patches"]
+    groups = read_step(tmp_path / "hypar.step").groups
+    assert [len(groups[g]) for g in ("panels", "beams", "members")] == [rep["panels"], rep["beams"], rep["members"]]
+    size = float(np.ptp(np.array(rep["bounding_box"]), axis=0).max())
+    worst = 0.0
+    for g in ("panels", "beams"):
+        for _, shape in groups[g][::7]:
+            assert BRepCheck_Analyzer(shape).IsValid()
+            for f in explore(shape, TopAbs_FACE):
+                face = TD.Face_s(f)
+                ad = BRepAdaptor_Surface(face)
+                assert ad.GetType() == GeomAbs_Plane
+                pl = ad.Plane()
+                for v in explore(face, TopAbs_VERTEX):
+                    worst = max(worst, pl.Distance(BT.Pnt_s(TD.Vertex_s(v))))
+    assert worst < 1e-12 * size
+
+
+def test_an_empty_described_group_writes_no_empty_lists(tmp_path):
+    """A described group without solids: its assembly only (the schema's part lists need an item)."""
+    from cyclidic_cad.cli.stepcheck import check_structure
+    net = nets.creased_random()
+    res = build_shell(net)
+    empty = boxes(np.zeros((0, 3)))
+    path = export_step(tmp_path / "e.step", Model("m", res.groups() + [Group("panels", None, description=empty)]))
+    text = open(path, encoding="utf-8").read()
+    assert "PRODUCT('panels'" in text and ",())" not in text and "PRESENTATION_LAYER_ASSIGNMENT('panels'" not in text
+    r = check_structure(path, len(net.patches), sample=None)
+    assert r["valid"] and r["syntax"] == []
