@@ -21,6 +21,7 @@ import os
 import numpy as np
 
 from ..errors import CyclidicInputError
+from ..workers import fork_pool
 
 __all__ = ["jobs_count", "solid_sample", "check_solids", "start_check_solids", "PendingCheck", "PLANAR_STRIDE",
            "CURVED_STRIDE"]
@@ -87,13 +88,12 @@ def check_solids(items, jobs: int = 1, full: bool = False, shapes: dict | None =
     if workers <= 1:
         here(tasks)
     else:
-        import multiprocessing as mp
         # this process checks every jobs-th chunk itself (no rebuild), jobs - 1 forked workers the rest
         mine, theirs = tasks[::workers], [t for k, t in enumerate(tasks) if k % workers]
         _WORK.clear()
         _WORK.update({g: (obj, fn) for g, obj, fn, _ in picks})
         try:
-            with mp.get_context("fork").Pool(workers - 1) as pool:
+            with fork_pool(workers - 1) as pool:
                 pending = pool.map_async(_check_chunk, theirs, chunksize=1)
                 here(mine)
                 for g, bad, n in pending.get():
@@ -143,12 +143,11 @@ def start_check_solids(items, jobs: int = 1, full: bool = False, shapes: dict | 
     checked = int(sum(len(p) for *_, p in picks))
     if jobs <= 1 or checked < MIN_PARALLEL:
         return PendingCheck(result=check_solids(items, 1, full, shapes))
-    import multiprocessing as mp
     tasks = [(g, chunk) for g, _, _, idx in picks for chunk in np.array_split(idx, max(1, len(idx) // 64))
              if len(chunk)]
     _WORK.clear()
     _WORK.update({g: (obj, fn) for g, obj, fn, _ in picks})
-    pool = mp.get_context("fork").Pool(jobs - 1)
+    pool = fork_pool(jobs - 1)
     meta = {"checked": checked, "total": int(sum(len(o) for _, o, _ in items)), "full": bool(full),
             "jobs": int(jobs), "background": True}
     pending = pool.map_async(_check_chunk, tasks, chunksize=1)

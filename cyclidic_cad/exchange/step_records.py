@@ -546,13 +546,13 @@ class _SolidTexts:
         k = len(self.starts)
         if jobs <= 1 or k < _PARALLEL_MIN or "fork" not in _mp_methods():
             return self.texts(0, k)
-        import multiprocessing as mp
+        from ..workers import fork_pool
         cuts = np.linspace(0, k, jobs + 1).astype(int)   # this process makes the first share
         ranges = [(int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
         global _JOB
         _JOB = self
         try:
-            with mp.get_context("fork").Pool(jobs - 1) as pool:
+            with fork_pool(jobs - 1) as pool:
                 pending = pool.map_async(_run_range, ranges[1:])
                 head = self.texts(*ranges[0])
                 rest = pending.get()

@@ -259,3 +259,29 @@ def test_manifest_check_samples_the_surface_faces_and_checks_its_topology(tmp_pa
     q.write_bytes(bytes(raw))
     r = check_structure(q, 24, names, manifest=dict(manifest, crc32=zlib.crc32(bytes(raw))))
     assert not r["valid"] and "used by 3 faces" in r["syntax"][0]
+
+
+def test_pool_workers_end_quietly_under_the_build_signal_handlers():
+    """The build turns SIGTERM into an exception (``handle_signals``); a forked pool worker used
+    to inherit that and print a ``Terminated`` traceback when ``Pool.terminate()`` (the end of a
+    ``with`` block) reached it.  A worker of ``fork_pool`` takes SIGTERM's default action: it
+    ends at once (exit code -15) instead of raising in whatever it was running."""
+    import subprocess
+    import sys
+    code = (
+        "import os, signal, time\n"
+        "from cyclidic_cad.cli.safety import handle_signals\n"
+        "from cyclidic_cad.workers import fork_pool\n"
+        "with handle_signals():\n"
+        "    pool = fork_pool(1)\n"
+        "    worker = pool._pool[0]\n"
+        "    job = pool.apply_async(time.sleep, (5,))\n"
+        "    time.sleep(0.5)  # the worker is in the task\n"
+        "    os.kill(worker.pid, signal.SIGTERM)\n"
+        "    worker.join(5)\n"
+        "    print(worker.exitcode)\n"
+        "    pool.terminate(); pool.join()\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == [str(-15)], (r.stdout, r.stderr)
+    assert "Traceback" not in r.stderr, r.stderr
