@@ -523,6 +523,20 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     from .parallel import jobs_count
     jobs = jobs_count(opts.jobs)
     check_targets([os.path.join(out_dir, f"{name}.{e}") for e in _outputs(opts.formats, src)])
+    # the STEP check's process imports numpy and OCCT (about 1 s of CPU) while the net and the
+    # fabrication are made (on another core), not while the STEP file is written on both
+    checker = _StepCheck() if opts.check_step and not opts.preview and "step" in opts.formats else None
+    try:
+        return _build(src, opts, progress_stream, T, t_all, out_dir, name, out_unit, factor, jobs, checker)
+    except BaseException:
+        if checker is not None:
+            checker.kill()
+        raise
+
+
+def _build(src, opts, progress_stream, T, t_all, out_dir, name, out_unit, factor, jobs, checker) -> dict:
+    """:func:`build` after its checks of the options; ``checker``: the started STEP check or None."""
+    spec = src.spec
     with T("net"):
         net, frame_info = make_net(spec, opts.fair, opts.tol)
     if factor != 1.0:
@@ -600,7 +614,7 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
                        "max_node_torsion_rad": 0.0, "max_offset_error": 0.0})
     fmts = ("png",) if opts.preview else tuple(opts.formats)
     written = []
-    checker = solid_check = None
+    solid_check = None
     created, tmp = False, None
     try:
         created, tmp = _staging(out_dir, name)
@@ -617,12 +631,10 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
             if "step" in fmts:
                 from ..occ import export_step
                 manifest: dict = {}
-                if opts.check_step:
-                    checker = _StepCheck()
                 with T("step"), status("writing STEP", progress_stream):
                     export_step(path("step"), model, unit=out_unit, name=name, manifest=manifest, jobs=jobs)
                 written.append("step")
-                if opts.check_step:  # re-read in a second process while the other files are written
+                if checker is not None:  # re-read in a second process while the other files are written
                     from ..occ.step import step_product_names
                     with open(os.path.join(tmp, "names.json"), "w", encoding="utf-8") as fh:
                         json.dump(sorted(step_product_names(model)), fh)
@@ -921,16 +933,18 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
 
 
 class _StepCheck:
-    """:mod:`cyclidic_cad.cli.stepcheck` in a child process, started before the file is written
-    (it imports numpy and OCCT, about 0.7 s here, while the build writes) and told which file to
-    check by :meth:`go`."""
+    """:mod:`cyclidic_cad.cli.stepcheck` in a child process, started when the build starts (it
+    imports numpy and OCCT, about 1 s of CPU here, while the build makes the net and the
+    fabrication) and told which file to check by :meth:`go`."""
 
     def __init__(self):
         import subprocess
         import sys
+        # one BLAS thread: the check needs none, and idle BLAS threads spin on the core the build uses
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
         self.proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli.stepcheck", "--stdin"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                     preexec_fn=child_dies_with_parent,
+                                     preexec_fn=child_dies_with_parent, env=env,
                                      cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 
     def go(self, path, expected_faces: int, surface_faces: int, names_file: str | None = None,

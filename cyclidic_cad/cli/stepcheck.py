@@ -51,7 +51,8 @@ _DIGITS = 12
 def _decode(raw: bytes) -> str:
     """A STEP string literal's content (between the apostrophes) as text: ``''`` and ``\\\\``,
     ``\\X2\\ hhhh... \\X0\\`` and ``\\X4\\`` (UTF-16/UTF-32 hex), ``\\X\\hh`` (ISO 8859-1), raw UTF-8."""
-    import re
+    if b"\\" not in raw and b"''" not in raw:   # the common case: nothing escaped
+        return raw.decode("utf-8", errors="replace")
     s = raw.decode("utf-8", errors="replace")
 
     def x2(m):
@@ -207,8 +208,12 @@ class StepStructure:
 
 
 #: solids of the written file transferred and checked by OCCT in the default check: at most
-#: this many, evenly spaced in the file's order (the first and the last always)
-SAMPLE_SOLIDS = 48
+#: this many, evenly spaced in the file's order (the first and the last always).  OCCT's reading
+#: costs about 3.4 ms per solid and 1.6 ms per B-spline face here (transfer with its shape
+#: healing, then ``BRepCheck_Analyzer``): 24 of each (48 until issue 17 was closed) keep the whole
+#: check within a fifth of the writing time at 1k patches.  The structural parse covers 16 solids
+#: per group and every solid's bytes are checked; ``--full-check`` reads every solid.
+SAMPLE_SOLIDS = 24
 _SURFACE_TYPES = ("B_SPLINE_SURFACE_WITH_KNOTS",)
 
 
@@ -231,8 +236,9 @@ def sample_rule(n: int, k: int = SAMPLE_SOLIDS) -> np.ndarray:
     return rule(n, k)
 
 
-#: faces of the surface OCCT transfers and checks in the default check (evenly spaced, first and last)
-SAMPLE_FACES = 48
+#: faces of the surface OCCT transfers and checks in the default check (evenly spaced, first and
+#: last; the structural parse and the topology check cover every face)
+SAMPLE_FACES = 24
 
 
 def _shell_topology(st: StepStructure, entities) -> str | None:
@@ -268,7 +274,74 @@ def _ranges(indptr, rows) -> np.ndarray:
     return np.repeat(a - np.cumsum(np.r_[0, cnt[:-1]]), cnt) + np.arange(cnt.sum())
 
 
+class _Clock:
+    """Seconds of CPU (this process) per stage: ``clock(stage)`` adds the time since the last call."""
+
+    def __init__(self):
+        import time
+        self._now = time.process_time
+        self._last = self._now()
+        self.t: dict = {}
+
+    def __call__(self, stage: str) -> None:
+        now = self._now()
+        self.t[stage] = self.t.get(stage, 0.0) + now - self._last
+        self._last = now
+
+
 _PRODUCT = re.compile(rb"PRODUCT\s*\(\s*'((?:[^']|'')*)'", re.S)
+#: bytes read at a time by :func:`_scan_file` (about half an L2 cache: 0.13 s for the 92 MB file of
+#: a 1,000-patch grid against 0.17 s reading it whole and making five passes over it)
+_CHUNK = 1 << 20
+
+
+class _Scan:
+    """What :func:`_scan_file` found: ``length`` and ``crc`` (CRC-32) of the file, ``faces`` and
+    ``solids`` (``ADVANCED_FACE(`` and ``MANIFOLD_SOLID_BREP(`` occurrences), ``names`` (every
+    ``PRODUCT``'s first string, raw) and ``kept`` (the bytes of the ``keep`` ranges, joined)."""
+
+    def __init__(self):
+        self.length = self.crc = self.faces = self.solids = 0
+        self.names, self.kept = [], b""
+
+
+def _scan_file(path, keep, names: bool = True) -> _Scan:
+    """One pass over the file in chunks of :data:`_CHUNK` bytes (each chunk is counted and
+    searched while it is in the cache, not five passes over the whole file in memory): its length,
+    CRC-32, type counts and product names, and the bytes of the ``keep`` ranges ``[(a, b), ...]``
+    (ascending).  The text is searched in pieces ending at a record's end (``;`` before a line
+    break), which no type name or ``PRODUCT`` record straddles (both writers put each of those on
+    one line; a name holds no line break: :func:`cyclidic_cad.cli.safety.check_name`)."""
+    out = _Scan()
+    kept, ranges, ri = [], [(int(a), int(b)) for a, b in keep], 0
+    pos, tail = 0, b""
+    with open(path, "rb") as fh:
+        while True:
+            chunk = fh.read(_CHUNK)
+            end = pos + len(chunk)
+            if chunk:
+                out.crc = zlib.crc32(chunk, out.crc)
+                while ri < len(ranges) and ranges[ri][0] < end:   # the kept bytes in this chunk
+                    a, b = ranges[ri]
+                    kept.append(chunk[max(a - pos, 0):min(b, end) - pos])
+                    if b > end:
+                        break
+                    ri += 1
+                text = tail + chunk
+                cut = text.rfind(b";\n") + 2 if len(chunk) == _CHUNK else len(text)
+                piece, tail = text[:cut], text[cut:]
+            else:
+                piece, tail = tail, b""
+            out.faces += piece.count(b"ADVANCED_FACE(")   # both writers put "(" right after the type
+            out.solids += piece.count(b"MANIFOLD_SOLID_BREP(")
+            if names:
+                out.names += _PRODUCT.findall(piece)
+            pos = end
+            if not chunk:
+                break
+    out.length = pos
+    out.kept = b"".join(kept)
+    return out
 
 
 def check_structure(path, surface_faces: int | None = None, names=None, sample: int | None = SAMPLE_SOLIDS,
@@ -287,20 +360,22 @@ def check_structure(path, surface_faces: int | None = None, names=None, sample: 
     routine as the sampled ones)."""
     import os
     import tempfile
+    clock = _Clock()
     out = {"read": False, "valid": False, "faces": 0, "surface_faces": 0, "syntax": [], "names_missing": [],
            "names_unexpected": [], "solids_checked": 0, "solids": 0}
     try:
         if manifest is None:
             st = StepStructure(path)
         else:
-            with open(path, "rb") as fh:
-                raw = fh.read()
+            scan = _scan_file(path, manifest["keep"], names is not None)
+            clock("file")
             out["read"] = True
-            if len(raw) != int(manifest["bytes"]) or zlib.crc32(raw) != int(manifest["crc32"]):
-                out["syntax"] = [f"fail: the file holds {len(raw)} bytes with CRC-32 {zlib.crc32(raw)}, "
+            if scan.length != int(manifest["bytes"]) or scan.crc != int(manifest["crc32"]):
+                out["syntax"] = [f"fail: the file holds {scan.length} bytes with CRC-32 {scan.crc}, "
                                  f"{manifest['bytes']} bytes with CRC-32 {manifest['crc32']} were written"]
                 return out
-            st = StepStructure(b"".join(raw[int(a):int(b)] for a, b in manifest["keep"]))
+            st = StepStructure(scan.kept)
+        clock("structure")
     except OSError as err:
         out["syntax"] = [f"fail: {err}"]
         return out
@@ -311,13 +386,13 @@ def check_structure(path, surface_faces: int | None = None, names=None, sample: 
         have = st.product_names() if names is not None else []
         all_solids = None
     else:
-        # both writers put the parenthesis right after the type name
-        out["faces"] = raw.count(b"ADVANCED_FACE(")
-        have = [_decode(m) for m in _PRODUCT.findall(raw)] if names is not None else []
-        all_solids = raw.count(b"MANIFOLD_SOLID_BREP(")
+        out["faces"], all_solids = scan.faces, scan.solids
+        have = [_decode(m) for m in scan.names]
     if names is not None:
         have, want = set(have), {str(n) for n in names}
         out["names_missing"], out["names_unexpected"] = sorted(want - have)[:10], sorted(have - want)[:10]
+    clock("file")
+    out["timings_s"] = clock.t   # CPU seconds: "file" (whole-file passes), "structure", "occt"
     if st.problems:
         return out
     surf = _surface_roots(st)
@@ -339,6 +414,7 @@ def check_structure(path, surface_faces: int | None = None, names=None, sample: 
         out["surface_faces_checked"] = int(min(len(surf_faces), SAMPLE_FACES))
         seeds = np.union1d(surf_faces[sample_rule(len(surf_faces), SAMPLE_FACES)], picked)
     keep = st.closure(seeds)
+    clock("structure")
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader
@@ -360,6 +436,7 @@ def check_structure(path, surface_faces: int | None = None, names=None, sample: 
                 n0 = reader.NbShapes()
                 ok = bool(reader.TransferOne(int(r))) and reader.NbShapes() > n0
                 valid = valid and ok and BRepCheck_Analyzer(reader.Shape(reader.NbShapes())).IsValid()
+        clock("occt")
         out["valid"] = bool(valid and len(seeds) and not out["syntax"] and not out["names_missing"]
                             and not out["names_unexpected"]
                             and (surface_faces is None or out["surface_faces"] == int(surface_faces)))

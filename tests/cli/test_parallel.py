@@ -11,7 +11,7 @@ import pytest
 from cyclidic_cad import CyclidicNet, primitives
 from cyclidic_cad.cli import main
 from cyclidic_cad.cli.parallel import check_solids, jobs_count, solid_sample
-from cyclidic_cad.cli.stepcheck import StepStructure, check_structure, sample_rule
+from cyclidic_cad.cli.stepcheck import SAMPLE_SOLIDS, StepStructure, check_structure, sample_rule
 from cyclidic_cad.errors import CyclidicInputError
 from cyclidic_cad.fabrication import FabricationSpec, fabricate
 from cyclidic_cad.mesh_io import write_json
@@ -95,7 +95,7 @@ def test_structure_of_a_sound_file(written):
     r = check_structure(p, faces, names=None, sample=None)
     assert r["valid"] and r["surface_faces"] == faces and r["solids"] == r["solids_checked"] == solids
     r = check_structure(p, faces)
-    assert r["valid"] and r["solids_checked"] == min(solids, 48)
+    assert r["valid"] and r["solids_checked"] == min(solids, SAMPLE_SOLIDS)
     assert not check_structure(p, faces + 1)["valid"]  # a surface face count that does not match
 
 
@@ -203,7 +203,25 @@ def test_manifest_check_of_a_sound_file(described):
         assert quick[k] == full[k]
     kept = StepStructure(b"".join(raw[a:b] for a, b in manifest["keep"]))
     assert kept.problems == [] and kept.count("MANIFOLD_SOLID_BREP") == 2 * 16   # 16 per group
-    assert quick["solids_checked"] == 32 and len(raw) > 3 * sum(b - a for a, b in manifest["keep"][1:])
+    assert quick["solids_checked"] == min(2 * 16, SAMPLE_SOLIDS) and len(raw) > 3 * sum(b - a for a, b in manifest["keep"][1:])
+
+
+@pytest.mark.parametrize("chunk", [997, 4096, 1 << 20])
+def test_one_pass_scan_in_chunks_finds_what_the_whole_file_holds(described, monkeypatch, chunk):
+    """The check reads the file once, in chunks (a record or a kept range may straddle two):
+    length, CRC-32, face and solid counts, product names and kept bytes as from the whole text."""
+    import re
+    import zlib
+    from cyclidic_cad.cli import stepcheck
+    p, manifest, _, _ = described
+    raw = p.read_bytes()
+    monkeypatch.setattr(stepcheck, "_CHUNK", chunk)
+    s = stepcheck._scan_file(p, manifest["keep"])
+    assert (s.length, s.crc) == (len(raw), zlib.crc32(raw))
+    assert s.faces == len(re.findall(rb"= ?ADVANCED_FACE\(", raw))
+    assert s.solids == len(re.findall(rb"= ?MANIFOLD_SOLID_BREP\(", raw))
+    assert s.names == re.findall(rb"= ?PRODUCT\('((?:[^']|'')*)'", raw)
+    assert s.kept == b"".join(raw[a:b] for a, b in manifest["keep"])
 
 
 @pytest.mark.parametrize("damage", ["byte", "truncate", "names"])
@@ -272,13 +290,14 @@ def test_pool_workers_end_quietly_under_the_build_signal_handlers():
         "import os, signal, time\n"
         "from cyclidic_cad.cli.safety import handle_signals\n"
         "from cyclidic_cad.workers import fork_pool\n"
+        "def task():\n"
+        "    os.kill(os.getpid(), signal.SIGTERM)  # the worker, in a task\n"
+        "    time.sleep(5)\n"
         "with handle_signals():\n"
         "    pool = fork_pool(1)\n"
         "    worker = pool._pool[0]\n"
-        "    job = pool.apply_async(time.sleep, (5,))\n"
-        "    time.sleep(0.5)  # the worker is in the task\n"
-        "    os.kill(worker.pid, signal.SIGTERM)\n"
-        "    worker.join(5)\n"
+        "    job = pool.apply_async(task)\n"
+        "    worker.join(30)\n"
         "    print(worker.exitcode)\n"
         "    pool.terminate(); pool.join()\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
