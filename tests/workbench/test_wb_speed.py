@@ -35,6 +35,22 @@ def test_closed_net_solid_has_the_torus_volume(speed):
     assert got == pytest.approx(want, rel=1e-6) and n["object_volume"] == pytest.approx(want, rel=1e-6)
 
 
+@pytest.mark.parametrize("case", ["torus", "inverted", "reversed"])
+def test_closed_solid_oriented_from_the_mesh_has_part_solids_volume(speed, case):
+    """The net object's closed solid is oriented from the mesh's signed volume and the faces'
+    normals (no point classification); Part.Solid classifies.  Same positive volume, also for an
+    inside-out net (inverted) and a reversed mesh, where the sign is -1 and the shell is reversed."""
+    o = speed["oriented"][case]
+    assert o["sign"] in (1, -1) and o["type"] == "Solid" and o["valid"]
+    fast, slow = o["volume"]
+    assert slow > 0 and fast == pytest.approx(slow, rel=1e-12)
+    assert o["faces"][0] == o["faces"][1]
+
+
+def test_closed_solid_orientation_covers_both_signs(speed):
+    assert {o["sign"] for o in speed["oriented"].values()} == {1, -1}
+
+
 def test_mesh_shell_is_the_planar_quads_with_shared_edges(speed):
     m = speed["mesh"]
     assert m["valid"] and m["closed"] and m["type"] == "Shell" and m["planar"]

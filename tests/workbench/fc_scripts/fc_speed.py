@@ -53,6 +53,21 @@ def main(p):
                   "shared": all(len(sewn.ancestorsOfType(e, Part.Face)) == 2 for e in matched),
                   "volume": [solid.Volume, 2 * math.pi ** 2 * R * r * r], "solid_valid": solid.isValid(),
                   "object_volume": net.Shape.Volume, "object_type": net.Shape.ShapeType}
+    # the closed solid oriented without OCCT's classification, against Part.Solid (which
+    # classifies): the torus, the torus inverted in a sphere through its hole (a Dupin cyclide
+    # net, inside out: the inversion reverses the orientation) and the torus's mesh reversed
+    from cyclidic_cad import CyclidicNet
+    from cyclidic_cad.mesh import QuadMesh
+    from cyclidic_cad.mobius import invert_net
+    from freecad.cyclidic_wb.objects.net import closed_solid, outward_sign
+    cases = {"torus": cnet, "inverted": invert_net(cnet, [0.0, 0.0, 300.0], 2.5e6),
+             "reversed": CyclidicNet.natural(QuadMesh(mesh.vertices, np.asarray(mesh.faces)[:, ::-1]))}
+    res["oriented"] = {}
+    for key, c in cases.items():
+        sh, fs, _ = shapes.net_shell(c)
+        fast, slow = closed_solid(sh, c.mesh, fs), Part.Solid(sh)
+        res["oriented"][key] = {"sign": outward_sign(c.mesh, fs), "type": fast.ShapeType, "valid": fast.isValid(),
+                                "volume": [fast.Volume, slow.Volume], "faces": [len(fast.Faces), len(sh.Faces)]}
     # the mesh shell: every face planar through its quad's corners, edges shared, closed
     m = mesh_of(tor)
     ms = tor.Shape

@@ -239,7 +239,7 @@ class CyclidicNetFeature(Proxy):
         obj.CreaseAnglesMeasured = measured
         obj.MaxEdgeMismatch = float(net.edge_point_mismatch)
         obj.Status = ""
-        surface = closed_solid(shell) if net.mesh.is_closed else shell
+        surface = closed_solid(shell, net.mesh, faces) if net.mesh.is_closed else shell
         obj.ThickVolume = 0.0
         if float(obj.Thickness.Value) > 0:
             from cyclidic_cad import CyclidicInputError
@@ -349,12 +349,56 @@ def _grid_vertices(mesh):
     return [int(g.rows) + (0 if g.closed_u else 1), int(g.cols) + (0 if g.closed_v else 1)]
 
 
-def closed_solid(shell):
+def closed_solid(shell, mesh=None, faces=None):
     """The solid bounded by the closed shell of a net closed in both directions, oriented so
-    that its volume is positive (the shell is returned if FreeCAD finds it not closed):
-    ``Part.Solid`` orients a closed solid itself (``BRepLib::OrientClosedSolid``), so its
-    volume is not computed here (tests check it)."""
+    that its volume is positive (the shell is returned if FreeCAD finds it not closed).
+
+    ``Part.Solid`` orients a closed solid itself (``BRepLib::OrientClosedSolid``: a point
+    classification against every B-spline face, 0.09 s for 400 patches).  Given the net's
+    ``mesh`` and ``faces`` (``faces[f]`` the shell's face of patch ``f`` as it sits in the
+    shell, :func:`~freecad.cyclidic_wb.shapes.net_shell`), the orientation is decided without
+    it (:func:`outward_sign`) and the solid is made around the shell or the reversed shell by
+    replacing the shell of a box (``Shape.replaceShape``: no check, no classification); where
+    that sign is not clear, ``Part.Solid`` decides.  Tests compare both ways' volumes."""
     import Part
     if not shell.isClosed():
         return shell
-    return Part.Solid(shell)
+    sign = None if mesh is None or faces is None else outward_sign(mesh, faces)
+    if sign is None:
+        return Part.Solid(shell)
+    box = Part.makeBox(1.0, 1.0, 1.0)
+    return box.replaceShape([(box.Shells[0], shell if sign > 0 else shell.reversed())])
+
+
+def outward_sign(mesh, faces, samples: int = 8):
+    """+1 if the shell's faces (``faces[f]`` that of quad ``f``, as they sit in the shell) turn
+    outward from the volume the closed quad ``mesh`` bounds, -1 if inward, None if unclear.
+
+    The mesh's signed volume (fan triangles, divergence theorem) says whether its quads, as
+    ordered, turn outward; the normals of ``samples`` faces at their middles, against the
+    normals of their quads (diagonals' cross product), say whether the shell agrees.  None when
+    the volume is below 1e-6 of the bounding cube's, or a sampled normal is within 60 degrees of
+    tangent to its quad, or the samples disagree."""
+    import numpy as np
+    X = np.asarray(mesh.vertices, dtype=float)
+    F = np.asarray(mesh.faces)
+    if F.ndim != 2 or F.shape[1] != 4 or len(F) != len(faces):
+        return None
+    Q = X[F]
+    vol = (np.einsum("mi,mi->m", Q[:, 0], np.cross(Q[:, 1], Q[:, 2]))
+           + np.einsum("mi,mi->m", Q[:, 0], np.cross(Q[:, 2], Q[:, 3]))).sum() / 6.0
+    if not abs(vol) > 1e-6 * float(np.ptp(X, axis=0).max()) ** 3:
+        return None
+    nrm = np.cross(Q[:, 2] - Q[:, 0], Q[:, 3] - Q[:, 1])
+    agree = set()
+    for f in np.unique(np.linspace(0, len(F) - 1, samples).astype(int)).tolist():
+        u0, u1, v0, v1 = faces[f].ParameterRange
+        n = faces[f].normalAt(0.5 * (u0 + u1), 0.5 * (v0 + v1))   # with the face's orientation
+        n = np.array([n.x, n.y, n.z])
+        c = float(n @ nrm[f]) / (np.linalg.norm(n) * np.linalg.norm(nrm[f]) or 1.0)
+        if not abs(c) >= 0.5:
+            return None
+        agree.add(c > 0)
+    if len(agree) != 1:
+        return None
+    return 1 if agree.pop() == (vol > 0) else -1
