@@ -10,6 +10,9 @@ the workers) from ``wait4``.  The baseline is the same command of the commit bef
 (``--baseline COMMIT``, default f348e99, checked out with ``git worktree add`` into
 ``/tmp/issue17_base`` if that directory does not exist; nothing is committed), run on the same
 1k net in the same run.  The machine is shared: wall times are noisy, CPU times less so.
+"check cpu / step": the STEP check process's CPU (its stages, without its imports, which overlap
+the net and the fabrication) over the STEP writing time; "check wait / step": the time the build
+waits for the STEP and solid checks after the picture, over the STEP writing time.
 
 Run: ``python bench/bench_build.py [--sizes 1000,4000,16000] [--jobs 1,2] [--baseline f348e99]``
 (prints a table, merges bench/results.json key "build").
@@ -89,10 +92,18 @@ def main():
             case = {"patches": patches, "solids": solids, "jobs": j, "wall_s": r["wall_s"], "cpu_s": r["cpu_s"],
                     "ms_per_solid": ms, "total_ms_per_solid": 1e3 * r["wall_s"] / solids,
                     "step_bytes_per_solid": rep.get("step_bytes", 0) / solids, "step_valid": rep["step_valid"],
-                    "checked": rep.get("solid_check", {}).get("checked")}
+                    "checked": rep.get("solid_check", {}).get("checked"),
+                    # the STEP check process's own CPU (its imports overlap the build) against the STEP writing
+                    "step_check_cpu_s": rep.get("step_check", {}).get("cpu_s"),
+                    "check_cpu_over_step": (sum(rep.get("step_check", {}).get("cpu_s", {}).values())
+                                            / rep["timings_s"]["step"]) if rep["timings_s"].get("step") else None,
+                    "check_wait_over_step": (rep["timings_s"].get("step_check", 0.0) + rep["timings_s"].get("solid_check", 0.0))
+                                            / rep["timings_s"]["step"] if rep["timings_s"].get("step") else None}
             results["cases"].append(case)
             rows.append([patches, solids, j] + [f"{ms[s]:.3f}" for s in STAGES]
-                        + [f"{case['total_ms_per_solid']:.2f}", f"{r['wall_s']:.1f}", f"{r['cpu_s']:.1f}"])
+                        + [f"{case['total_ms_per_solid']:.2f}", f"{r['wall_s']:.1f}", f"{r['cpu_s']:.1f}",
+                           f"{case['check_cpu_over_step']:.2f}" if case["check_cpu_over_step"] is not None else "-",
+                           f"{case['check_wait_over_step']:.2f}" if case["check_wait_over_step"] is not None else "-"])
             print(rows[-1], flush=True)
         if n == sizes[0] and not a.no_baseline:
             root = baseline_root(a.baseline)
@@ -115,7 +126,8 @@ def main():
                   f"{results['baseline']['speedup_per_solid_wall']:.2f}x per solid",
                   flush=True)
     from _results import RESULTS, record, table
-    table(rows, ["patches", "solids", "jobs"] + [f"{s} ms" for s in STAGES] + ["total ms", "wall s", "cpu s"])
+    table(rows, ["patches", "solids", "jobs"] + [f"{s} ms" for s in STAGES]
+          + ["total ms", "wall s", "cpu s", "check cpu / step", "check wait / step"])
     try:  # keep the cases (and baseline) of other sizes measured before
         with open(RESULTS) as fh:
             old = json.load(fh).get("build", {})

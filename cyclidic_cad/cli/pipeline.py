@@ -718,6 +718,8 @@ def _build(src, opts, progress_stream, T, t_all, out_dir, name, out_unit, factor
                 report["step_check"] = {k: d.get(k, []) for k in ("syntax", "names_missing", "names_unexpected")}
                 report["step_check"].update({k: d[k] for k in ("solids", "solids_checked", "surface_faces",
                                                                "surface_faces_checked") if k in d})
+                if "timings_s" in d:   # the check process's CPU seconds per stage (file, structure, occt)
+                    report["step_check"]["cpu_s"] = d["timings_s"]
             checker = None
         report["files"] = [f"{name}.{e}" for e in written] + [f"{name}.report.json"]
         report["timings_s"] = {**src.timings, **T.t, "total": time.perf_counter() - t_all
