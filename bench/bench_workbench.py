@@ -10,7 +10,8 @@ back and forth, recomputing each time; it prints the best of the recomputes:
 
 * per object (each proxy's ``execute`` timed): mesh, net, panels, and the whole ``recompute``;
 * per stage, called directly on the same net: the core's net and patches, the core's
-  fabrication model (``fabricate``), ``shapes.net_shell``, the closed solid, the panel solids;
+  fabrication model (``fabricate``), ``shapes.net_shell``, the closed solid (as the net object
+  makes it, oriented from the mesh, and by ``Part.Solid``, which classifies), the panel solids;
 * the ratio of each to the **baseline measured in the same run**: the core (net, patches and
   fabrication model: pure numpy, what no FreeCAD construction can avoid).
 
@@ -105,8 +106,10 @@ def _in_freecad(out_path, sizes, repeat):
 
         cnet = stage("core net + patches", core_net)
         stage("core fabrication model", lambda: fab.fabrication_model(pan, **pan.Proxy.spec(pan)))
-        shell = stage("net_shell", lambda: shapes.net_shell(cnet)[0])
-        stage("closed solid", lambda: netmod.closed_solid(shell))
+        shell, faces, _ = stage("net_shell", lambda: shapes.net_shell(cnet))
+        # as the net object makes it (oriented from the mesh), and by Part.Solid (OCCT classifies)
+        stage("closed solid", lambda: netmod.closed_solid(shell, cnet.mesh, faces))
+        stage("closed solid (Part.Solid)", lambda: netmod.closed_solid(shell))
         model = fab.fabrication_model(pan, **pan.Proxy.spec(pan))
         build = getattr(fab, "planar_solids", None) or (lambda ps: fab._planar_compound(ps)[1])  # older code
         solids = stage("panel solids", lambda: build(model.panels))
