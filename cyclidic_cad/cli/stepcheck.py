@@ -10,8 +10,11 @@ resolving) of the file without the unsampled solids that were written from descr
 group, evenly spaced, are kept), the surface's topology there (its face count must be the number
 of patches, every edge used by one or two faces, every oriented edge in one loop), and OCCT's
 reader with ``BRepCheck_Analyzer`` on :data:`SAMPLE_FACES` of the surface's faces and
-:data:`SAMPLE_SOLIDS` of the kept solids (:func:`sample_rule`).  About 0.55 s of CPU for the
-92 MB file of a 1,000-patch grid (10,065 solids) that took 2.0 s to write.  ``--full`` (the build's
+:data:`SAMPLE_SOLIDS` of the kept solids (:func:`sample_rule`).  The whole-file checks are one
+pass over the file in 1 MB chunks (:func:`_scan_file`).  For the 92 MB file of a 1,000-patch
+grid (10,065 solids, written in 2.0-2.4 s): 0.35 s of CPU alone, 0.46 s in the build while the
+picture is drawn on the other core (whole-file pass 0.22, structure 0.08, OCCT 0.16); the
+result's ``timings_s`` has these stages.  ``--full`` (the build's
 ``--full-check``): the structural parse of the whole file and every solid.  :func:`check_step`
 is the older check (OCCT parses the whole file and transfers the ``surface`` group).
 
