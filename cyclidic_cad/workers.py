@@ -19,16 +19,34 @@ import signal
 __all__ = ["fork_pool", "quiet_worker"]
 
 
+#: the signals a worker takes the default action for (SIGINT: ignored)
+_SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP", "SIGINT") if hasattr(signal, n))
+
+
 def quiet_worker() -> None:
-    """Pool initializer: the default action for SIGTERM and SIGHUP, SIGINT ignored."""
+    """Pool initializer: the default action for SIGTERM and SIGHUP, SIGINT ignored, then the
+    signals :func:`fork_pool` blocked unblocked (one that arrived meanwhile acts now)."""
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if hasattr(signal, "SIGHUP"):
         signal.signal(signal.SIGHUP, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _SIGNALS)
 
 
 def fork_pool(processes: int):
     """A ``multiprocessing`` pool of ``processes`` forked workers (copy-on-write: they see the
-    parent's objects as they were at the fork) initialised by :func:`quiet_worker`."""
+    parent's objects as they were at the fork) initialised by :func:`quiet_worker`.
+
+    The pool is made with the termination signals blocked in this thread, so that its workers
+    and its handler threads (which fork the workers that replace dead ones) start with them
+    blocked: a signal that reaches a worker before its initializer has run waits for it instead
+    of meeting the parent's handler.  This thread's mask is restored at once."""
     import multiprocessing as mp
-    return mp.get_context("fork").Pool(int(processes), initializer=quiet_worker)
+    if not hasattr(signal, "pthread_sigmask"):
+        return mp.get_context("fork").Pool(int(processes), initializer=quiet_worker)
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+    try:
+        return mp.get_context("fork").Pool(int(processes), initializer=quiet_worker)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
