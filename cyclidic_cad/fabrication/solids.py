@@ -20,6 +20,12 @@ A cube of side 2 in the panels' vertex and face order (bottom loop, top loop):
 >>> cube = 2.0 * np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]])
 >>> polyhedron_volumes(cube, PANEL_FACES).tolist()
 [8.0]
+
+Loops of different lengths: a pyramid of height 3 on the unit square (base x height / 3):
+
+>>> apex = np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 3]]])
+>>> round(float(polyhedron_volumes(apex, [(0, 3, 2, 1), (0, 1, 4), (1, 2, 4), (2, 3, 4), (3, 0, 4)])[0]), 12)
+1.0
 """
 from __future__ import annotations
 
@@ -87,12 +93,18 @@ def intersect_planes(A, B, C):
 
 def polyhedron_volumes(vertices, faces) -> np.ndarray:
     """Volumes ``(k,)`` of polyhedra ``vertices (k, nv, 3)`` with outward face loops (fan
-    triangulation, divergence theorem)."""
+    triangulation, divergence theorem; loops of one length at once, so a closed quad mesh of
+    many faces is one polyhedron: ``polyhedron_volumes(mesh.vertices[None], mesh.faces)``)."""
+    vertices = np.asarray(vertices, dtype=float)
     vol = np.zeros(len(vertices))
+    by_length: dict = {}
     for loop in faces:
-        p0 = vertices[:, loop[0]]
-        for a, b in zip(loop[1:-1], loop[2:]):
-            vol += np.einsum("ij,ij->i", p0, np.cross(vertices[:, a], vertices[:, b]))
+        by_length.setdefault(len(loop), []).append(loop)
+    for n, loops in by_length.items():
+        L = np.asarray(loops, dtype=np.int64)                       # (m, n)
+        p0 = vertices[:, L[:, 0]]                                   # (k, m, 3)
+        for j in range(1, n - 1):
+            vol += np.einsum("kmi,kmi->k", p0, np.cross(vertices[:, L[:, j]], vertices[:, L[:, j + 1]]))
     return vol / 6.0
 
 

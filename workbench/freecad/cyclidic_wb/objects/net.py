@@ -374,24 +374,22 @@ def outward_sign(mesh, faces, samples: int = 8):
     """+1 if the shell's faces (``faces[f]`` that of quad ``f``, as they sit in the shell) turn
     outward from the volume the closed quad ``mesh`` bounds, -1 if inward, None if unclear.
 
-    The mesh's signed volume (fan triangles, divergence theorem) says whether its quads, as
-    ordered, turn outward; the normals of ``samples`` faces at their middles, against the
-    normals of their quads (diagonals' cross product), say whether the shell agrees.  None when
-    the volume is below 1e-6 of the bounding cube's, or a sampled normal is within 60 degrees of
-    tangent to its quad, or the samples disagree."""
+    The mesh's signed volume (:func:`cyclidic_cad.fabrication.solids.polyhedron_volumes`) says
+    whether its quads, as ordered, turn outward; the normals of ``samples`` faces at their
+    middles, against the normals of their quads (diagonals' cross product), say whether the shell
+    agrees.  None when the volume is below 1e-6 of the cube on the mesh's bounding-box diagonal,
+    or a sampled normal is within 60 degrees of tangent to its quad, or the samples disagree."""
     import numpy as np
-    X = np.asarray(mesh.vertices, dtype=float)
-    F = np.asarray(mesh.faces)
-    if F.ndim != 2 or F.shape[1] != 4 or len(F) != len(faces):
+    from cyclidic_cad.fabrication.solids import polyhedron_volumes
+    if len(mesh.faces) != len(faces):
         return None
-    Q = X[F]
-    vol = (np.einsum("mi,mi->m", Q[:, 0], np.cross(Q[:, 1], Q[:, 2]))
-           + np.einsum("mi,mi->m", Q[:, 0], np.cross(Q[:, 2], Q[:, 3]))).sum() / 6.0
-    if not abs(vol) > 1e-6 * float(np.ptp(X, axis=0).max()) ** 3:
+    vol = float(polyhedron_volumes(np.asarray(mesh.vertices, dtype=float)[None], mesh.faces)[0])
+    if not abs(vol) > 1e-6 * float(mesh.scale) ** 3:
         return None
+    Q = mesh.quads
     nrm = np.cross(Q[:, 2] - Q[:, 0], Q[:, 3] - Q[:, 1])
     agree = set()
-    for f in np.unique(np.linspace(0, len(F) - 1, samples).astype(int)).tolist():
+    for f in np.unique(np.linspace(0, len(Q) - 1, samples).astype(int)).tolist():
         u0, u1, v0, v1 = faces[f].ParameterRange
         n = faces[f].normalAt(0.5 * (u0 + u1), 0.5 * (v0 + v1))   # with the face's orientation
         n = np.array([n.x, n.y, n.z])
