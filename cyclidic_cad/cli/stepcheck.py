@@ -331,7 +331,10 @@ def _scan_file(path, keep, names: bool = True) -> _Scan:
                         break
                     ri += 1
                 text = tail + chunk
-                cut = text.rfind(b";\n") + 2 if len(chunk) == _CHUNK else len(text)
+                cut = len(text)
+                if len(chunk) == _CHUNK:   # up to the last record end (none: it all waits for more)
+                    j = text.rfind(b";\n")
+                    cut = j + 2 if j >= 0 else 0
                 piece, tail = text[:cut], text[cut:]
             else:
                 piece, tail = tail, b""

@@ -224,6 +224,23 @@ def test_one_pass_scan_in_chunks_finds_what_the_whole_file_holds(described, monk
     assert s.kept == b"".join(raw[a:b] for a, b in manifest["keep"])
 
 
+def test_one_pass_scan_of_a_file_without_record_ends_at_line_breaks(described, tmp_path, monkeypatch):
+    """Records ending ``;\\r\\n`` (no ``;\\n`` to cut at): each chunk waits for the next and the
+    last piece holds the rest; counts and names as from the whole text."""
+    import re
+    import zlib
+    from cyclidic_cad.cli import stepcheck
+    p, _, _, _ = described
+    raw = p.read_bytes().replace(b"\n", b"\r\n")
+    q = tmp_path / "crlf.step"
+    q.write_bytes(raw)
+    monkeypatch.setattr(stepcheck, "_CHUNK", 4096)
+    s = stepcheck._scan_file(q, [])
+    assert (s.length, s.crc, s.kept) == (len(raw), zlib.crc32(raw), b"")
+    assert s.faces == len(re.findall(rb"= ?ADVANCED_FACE\(", raw)) > 0
+    assert s.names == re.findall(rb"= ?PRODUCT\('((?:[^']|'')*)'", raw)
+
+
 @pytest.mark.parametrize("damage", ["byte", "truncate", "names"])
 def test_manifest_check_finds_every_changed_byte(tmp_path, described, damage):
     p, manifest, names, _ = described
