@@ -35,11 +35,13 @@ def test_closed_net_solid_has_the_torus_volume(speed):
     assert got == pytest.approx(want, rel=1e-6) and n["object_volume"] == pytest.approx(want, rel=1e-6)
 
 
-@pytest.mark.parametrize("case", ["torus", "inverted", "reversed"])
+@pytest.mark.parametrize("case", ["torus", "inverted", "reversed", "cgal", "cgal_reversed"])
 def test_closed_solid_oriented_from_the_mesh_has_part_solids_volume(speed, case):
     """The net object's closed solid is oriented from the mesh's signed volume and the faces'
     normals (no point classification); Part.Solid classifies.  Same positive volume, also for an
-    inside-out net (inverted) and a reversed mesh, where the sign is -1 and the shell is reversed."""
+    inside-out net (inverted) and a reversed mesh, where the sign is -1 and the shell is reversed,
+    and for the planar-quad shell of CGAL's torus_quad.off (a closed mesh made by other people)
+    both ways round."""
     o = speed["oriented"][case]
     assert o["sign"] in (1, -1) and o["type"] == "Solid" and o["valid"]
     fast, slow = o["volume"]

@@ -63,11 +63,24 @@ def main(p):
     cases = {"torus": cnet, "inverted": invert_net(cnet, [0.0, 0.0, 300.0], 2.5e6),
              "reversed": CyclidicNet.natural(QuadMesh(mesh.vertices, np.asarray(mesh.faces)[:, ::-1]))}
     res["oriented"] = {}
+
+    def oriented(sh, m, fs):
+        fast, slow = closed_solid(sh, m, fs), Part.Solid(sh)
+        return {"sign": outward_sign(m, fs), "type": fast.ShapeType, "valid": fast.isValid(),
+                "volume": [fast.Volume, slow.Volume], "faces": [len(fast.Faces), len(sh.Faces)]}
     for key, c in cases.items():
         sh, fs, _ = shapes.net_shell(c)
-        fast, slow = closed_solid(sh, c.mesh, fs), Part.Solid(sh)
-        res["oriented"][key] = {"sign": outward_sign(c.mesh, fs), "type": fast.ShapeType, "valid": fast.isValid(),
-                                "volume": [fast.Volume, slow.Volume], "faces": [len(fast.Faces), len(sh.Faces)]}
+        res["oriented"][key] = oriented(sh, c.mesh, fs)
+    # a closed mesh made by other people (CGAL's torus_quad.off, CC0; its circular net does not
+    # close its frame, so no net): the orientation of its planar-quad shell, as the file has it
+    # and reversed; faces[f] is quad f (mesh_shell makes them in order)
+    import os
+    from cyclidic_cad.remesh.readers import read_mesh
+    real = read_mesh(os.path.join(os.path.dirname(os.path.abspath(H.__file__)), os.pardir, os.pardir, "data", "real",
+                                  "cgal", "torus_quad.off")).to_quadmesh()
+    for key, m in (("cgal", real), ("cgal_reversed", QuadMesh(real.vertices, np.asarray(real.faces)[:, ::-1]))):
+        sh = shapes.mesh_shell(m)
+        res["oriented"][key] = oriented(sh, m, sh.Faces)
     # the mesh shell: every face planar through its quad's corners, edges shared, closed
     m = mesh_of(tor)
     ms = tor.Shape
