@@ -261,7 +261,7 @@ def cmd_templates(args, out):
 
 
 def cmd_build(args, out):
-    from .pipeline import BuildOptions, build, load, parse_formats, parse_panels
+    from .pipeline import BuildOptions, build, load, parse_formats, parse_panels, start_step_check
     for name in ("panel_thickness", "beam_height", "beam_width"):
         v = getattr(args, name)
         if v is not None and not (math.isfinite(v) and v > 0):  # None: derived from the model
@@ -292,9 +292,15 @@ def cmd_build(args, out):
     if args.seams is not None:   # regions (docs/regions.md): fabricated as one net when every seam is shared
         from .regions import run_build
         return run_build(args, out, designs_tol(), opts)
-    src = load(args.source, dict(args.sets), remesh=_remesh_options(args), openings=_openings_option(args),
-               caps=args.caps, shrink_openings=_shrink_option(args))
-    rep = build(src, opts)
+    checker = start_step_check(opts)   # its imports overlap loading (and remeshing) the source
+    try:
+        src = load(args.source, dict(args.sets), remesh=_remesh_options(args), openings=_openings_option(args),
+                   caps=args.caps, shrink_openings=_shrink_option(args))
+    except BaseException:
+        if checker is not None:
+            checker.kill()
+        raise
+    rep = build(src, opts, checker=checker)
     if not args.quiet and "remeshed" in rep:
         out.write(_remesh_summary(rep["remeshed"]))
     if not args.quiet and "openings" in rep:

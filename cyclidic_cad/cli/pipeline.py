@@ -500,13 +500,33 @@ def _model_faces(model) -> int:
     return n
 
 
-def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
+def start_step_check(opts: BuildOptions):
+    """The STEP check's child process (:class:`_StepCheck`) if ``opts`` write and check a STEP
+    file, else None: started as early as possible, its imports (numpy and OCCT, about 1 s of CPU)
+    overlap loading or remeshing the source, the net and the fabrication on another core."""
+    return _StepCheck() if opts.check_step and not opts.preview and "step" in opts.formats else None
+
+
+def build(src: Source, opts: BuildOptions, progress_stream=None, checker=None) -> dict:
     """Build everything for ``src`` into ``opts.out`` and return the report dictionary.
 
     Files are made in a temporary directory inside ``opts.out`` and moved into place at the end;
     on any error the temporary directory is removed (and ``opts.out`` too if this call created
-    it and it is empty), so nothing half-written is left.
+    it and it is empty), so nothing half-written is left.  ``checker``: a STEP check started by
+    :func:`start_step_check` before the source was loaded (else one is started here); it is
+    ended on any error.
     """
+    if checker is None:
+        checker = start_step_check(opts)
+    try:
+        return _build(src, opts, progress_stream, checker)
+    except BaseException:
+        if checker is not None:
+            checker.kill()
+        raise
+
+
+def _build(src, opts, progress_stream, checker) -> dict:
     T = _Timer()
     t_all = time.perf_counter()
     spec = src.spec
@@ -523,20 +543,6 @@ def build(src: Source, opts: BuildOptions, progress_stream=None) -> dict:
     from .parallel import jobs_count
     jobs = jobs_count(opts.jobs)
     check_targets([os.path.join(out_dir, f"{name}.{e}") for e in _outputs(opts.formats, src)])
-    # the STEP check's process imports numpy and OCCT (about 1 s of CPU) while the net and the
-    # fabrication are made (on another core), not while the STEP file is written on both
-    checker = _StepCheck() if opts.check_step and not opts.preview and "step" in opts.formats else None
-    try:
-        return _build(src, opts, progress_stream, T, t_all, out_dir, name, out_unit, factor, jobs, checker)
-    except BaseException:
-        if checker is not None:
-            checker.kill()
-        raise
-
-
-def _build(src, opts, progress_stream, T, t_all, out_dir, name, out_unit, factor, jobs, checker) -> dict:
-    """:func:`build` after its checks of the options; ``checker``: the started STEP check or None."""
-    spec = src.spec
     with T("net"):
         net, frame_info = make_net(spec, opts.fair, opts.tol)
     if factor != 1.0:
@@ -935,9 +941,10 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
 
 
 class _StepCheck:
-    """:mod:`cyclidic_cad.cli.stepcheck` in a child process, started when the build starts (it
-    imports numpy and OCCT, about 1 s of CPU here, while the build makes the net and the
-    fabrication) and told which file to check by :meth:`go`."""
+    """:mod:`cyclidic_cad.cli.stepcheck` in a child process, started by :func:`start_step_check`
+    (by the build command before it loads the source: the check imports numpy and OCCT, about
+    1 s of CPU, while the source is loaded or remeshed and the net and the fabrication are made)
+    and told which file to check by :meth:`go`."""
 
     def __init__(self):
         import subprocess

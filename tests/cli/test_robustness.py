@@ -335,3 +335,23 @@ def test_random_inputs_never_exit_1(tmp_path, kind, data):
     status, _, err = run("check", p)
     assert status in (0, 2), err
     assert "internal error" not in err
+
+
+def test_the_step_check_started_before_loading_is_ended_when_loading_fails(tmp_path, monkeypatch):
+    """The build command starts the STEP check before it loads (and remeshes) the source, so
+    that the check's imports overlap that work; a source that cannot be loaded exits 2 and leaves
+    no check process running."""
+    from cyclidic_cad.cli import pipeline
+    started = []
+    real = pipeline._StepCheck
+
+    class Recorded(real):
+        def __init__(self):
+            super().__init__()
+            started.append(self.proc)
+    monkeypatch.setattr(pipeline, "_StepCheck", Recorded)
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nf 1 2 3 4\n")
+    status, _, err = run("build", str(bad), "--out", str(tmp_path / "out"))
+    assert status == 2 and "Traceback" not in err
+    assert len(started) == 1 and started[0].poll() is not None   # started, and ended
