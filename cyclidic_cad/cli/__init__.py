@@ -471,6 +471,13 @@ def cmd_circularize(args, out):
     res.raise_if_failed()
     write_obj(res.mesh, args.output)
     out.write(f"  wrote {args.output}\n")
+    if args.mode == "circular":   # circular is not always a net: say so now rather than at build time
+        from .. import CyclidicNet
+        try:
+            CyclidicNet.natural(res.mesh)
+        except CyclidicInputError as err:
+            out.write(f"  note: circular, but not a cyclidic net with its natural frame (what `build` makes of "
+                      f"an OBJ), so `build` will refuse it: {err}\n")
     return 0
 
 

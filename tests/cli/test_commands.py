@@ -126,6 +126,31 @@ def test_circularize_command(tmp_path):
     assert read_obj(tmp_path / "planar.obj").planarity_residuals().max() < 1e-9
 
 
+def test_circularize_says_when_the_circular_mesh_is_not_a_net(tmp_path):
+    """CGAL's torus_quad.off (CC0, a closed 5 x 5 quad torus made by other people) becomes
+    circular to 1e-9, but the frame carried round the torus does not come back (a holonomy no
+    circularity removes): the command says that ``build`` will refuse it, and names the edge.
+    The perturbed sphere of the test above closes its frame: no note."""
+    from cyclidic_cad import CyclidicNet
+    from cyclidic_cad.errors import FrameClosureError
+    from cyclidic_cad.remesh.readers import read_mesh
+    src = os.path.join(ROOT, "tests", "data", "real", "cgal", "torus_quad.off")
+    write_obj(read_mesh(src).to_quadmesh(), tmp_path / "torus.obj")
+    status, out, err = run("circularize", tmp_path / "torus.obj", tmp_path / "out.obj")
+    assert status == 0, err
+    res = read_obj(tmp_path / "out.obj")
+    assert res.circularity_residuals().max() < 1e-9
+    assert "note: circular, but not a cyclidic net" in out and "does not come back" in out and "edge" in out
+    with pytest.raises(FrameClosureError):       # what build does with it
+        CyclidicNet.natural(res)
+    status, out, err = run("build", tmp_path / "out.obj", "--out", tmp_path / "o")
+    assert status == 2 and "does not come back" in err
+    mesh = primitives.sphere(radius=3, nu=5, nv=3, u_range=(0, 2), latitude_range=(-0.5, 0.7))
+    write_obj(mesh, tmp_path / "sphere.obj")
+    status, out, err = run("circularize", tmp_path / "sphere.obj", tmp_path / "s.obj")
+    assert status == 0 and "note:" not in out, (out, err)
+
+
 def test_circularize_that_does_not_converge_names_the_face(tmp_path):
     mesh = primitives.sphere(radius=3, nu=5, nv=3, u_range=(0, 2), latitude_range=(-0.5, 0.7))
     rng = np.random.default_rng(3)
