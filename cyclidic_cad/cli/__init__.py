@@ -120,12 +120,12 @@ def parser() -> argparse.ArgumentParser:
     _openings_args(c)
     _regions_args(c)
 
-    z = sub.add_parser("circularize", help="move the vertices of an OBJ quad mesh until it is circular "
-                       "(or planar, or conical)",
-                       description="Optimise IN.obj (cyclidic_cad.optimize) and write OUT.obj; reports per-face "
+    z = sub.add_parser("circularize", help="move the vertices of a quad mesh (OBJ, OFF, PLY, STL) until it is "
+                       "circular (or planar, or conical)",
+                       description="Optimise IN (cyclidic_cad.optimize) and write OUT.obj; reports per-face "
                        "residuals and displacements, and fails (exit 2) naming the worst face if it does not "
                        "converge.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    z.add_argument("input", metavar="IN.obj")
+    z.add_argument("input", metavar="IN", help="a quad mesh: .obj, .off, .ply or .stl")
     z.add_argument("output", metavar="OUT.obj")
     z.add_argument("--mode", choices=("circular", "planar", "conical"), default="circular")
     z.add_argument("--boundary", choices=("free", "fixed", "sliding"), default="free")
@@ -458,7 +458,11 @@ def cmd_circularize(args, out):
     from ..optimize import optimize
     if not args.output.lower().endswith(".obj"):
         raise CyclidicInputError(f"{args.output}: the output must be an .obj file", parameter="OUT")
-    mesh = read_obj(args.input)
+    if os.path.splitext(args.input)[1].lower() == ".obj":
+        mesh = read_obj(args.input)
+    else:   # .off, .ply, .stl: the remeshing reader (quads only; it names a face that is not one)
+        from ..remesh.readers import read_mesh
+        mesh = read_mesh(args.input).to_quadmesh()
     res = optimize(mesh, args.mode, boundary=args.boundary, closeness=args.closeness, fairness=args.fairness,
                    max_iter=args.max_iter)
     out.write(f"{args.input}: {mesh.n_vertices} vertices, {mesh.n_faces} faces, mode {args.mode}\n")

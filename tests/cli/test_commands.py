@@ -133,10 +133,8 @@ def test_circularize_says_when_the_circular_mesh_is_not_a_net(tmp_path):
     The perturbed sphere of the test above closes its frame: no note."""
     from cyclidic_cad import CyclidicNet
     from cyclidic_cad.errors import FrameClosureError
-    from cyclidic_cad.remesh.readers import read_mesh
-    src = os.path.join(ROOT, "tests", "data", "real", "cgal", "torus_quad.off")
-    write_obj(read_mesh(src).to_quadmesh(), tmp_path / "torus.obj")
-    status, out, err = run("circularize", tmp_path / "torus.obj", tmp_path / "out.obj")
+    src = os.path.join(ROOT, "tests", "data", "real", "cgal", "torus_quad.off")   # read as published
+    status, out, err = run("circularize", src, tmp_path / "out.obj")
     assert status == 0, err
     res = read_obj(tmp_path / "out.obj")
     assert res.circularity_residuals().max() < 1e-9
