@@ -458,11 +458,12 @@ def cmd_circularize(args, out):
     from ..optimize import optimize
     if not args.output.lower().endswith(".obj"):
         raise CyclidicInputError(f"{args.output}: the output must be an .obj file", parameter="OUT")
-    if os.path.splitext(args.input)[1].lower() == ".obj":
-        mesh = read_obj(args.input)
-    else:   # .off, .ply, .stl: the remeshing reader (quads only; it names a face that is not one)
+    if os.path.splitext(args.input)[1].lower() in (".off", ".ply", ".stl"):
+        # the remeshing reader (quads only: it names a face that is not one)
         from ..remesh.readers import read_mesh
         mesh = read_mesh(args.input).to_quadmesh()
+    else:   # OBJ, and anything else (read_obj names a directory, a device, a missing file)
+        mesh = read_obj(args.input)
     res = optimize(mesh, args.mode, boundary=args.boundary, closeness=args.closeness, fairness=args.fairness,
                    max_iter=args.max_iter)
     out.write(f"{args.input}: {mesh.n_vertices} vertices, {mesh.n_faces} faces, mode {args.mode}\n")

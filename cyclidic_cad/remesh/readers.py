@@ -32,7 +32,7 @@ import tempfile
 import numpy as np
 
 from ..errors import MeshError
-from ..mesh_io import InputFileError
+from ..mesh_io import InputFileError, _check_file
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
 from .polymesh import PolygonMesh
 
@@ -47,8 +47,7 @@ def read_mesh(path, *, tol: Tolerance = DEFAULT_TOLERANCE) -> PolygonMesh:
     """Read ``.obj``, ``.off``, ``.ply`` or ``.stl`` (by suffix, case-insensitive) into a
     :class:`PolygonMesh` named after the file."""
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise InputFileError(f"{path}: no such file", path=path, parameter="source")
+    _check_file(path, "mesh file")   # a directory, FIFO or device is named as such, not as missing
     ext = os.path.splitext(path)[1].lower()
     if ext == ".obj":
         return read_obj_polygons(path, tol=tol)

@@ -238,6 +238,11 @@ def test_directories_fifos_and_devices_are_named(tmp_path):
     os.mkfifo(tmp_path / "f.obj")
     _bad(tmp_path, "check", tmp_path / "f.obj", want="named pipe")
     _bad(tmp_path, "circularize", "/dev/null", tmp_path / "o.obj", want="device")
+    os.mkfifo(tmp_path / "f.off")   # the mesh reader of OFF, PLY and STL files (build, circularize)
+    _bad(tmp_path, "circularize", tmp_path / "f.off", tmp_path / "o.obj", want="named pipe")
+    _bad(tmp_path, "build", tmp_path / "f.off", "--out", tmp_path / "o", want="named pipe")
+    (tmp_path / "d.stl").mkdir()
+    _bad(tmp_path, "build", tmp_path / "d.stl", "--out", tmp_path / "o", want="is a directory")
 
 
 @pytest.mark.parametrize("name,want", [("x" * 250, "limited to 200 bytes"), ("a\tb", "control character"),
