@@ -37,6 +37,7 @@ COLOURS = {
     "member": (28, 30, 36),
     "crease": (214, 40, 28),
     "node": (30, 30, 30),
+    "input": (206, 206, 206),      # the input behind the net (neutral grey: what the net does not cover)
 }
 
 
@@ -48,13 +49,18 @@ class Scene:
     quad_style: list = field(default_factory=list)  # (front, back, outline or None, outline width)
     lines: list = field(default_factory=list)      # (n, 2, 3) segment arrays
     line_style: list = field(default_factory=list)  # (colour, width)
+    quad_behind: list = field(default_factory=list)  # per quad group: depth added, relative to the scene's size
 
-    def add_quads(self, quads, front=COLOURS["surface"], back=COLOURS["surface_back"], outline=None, width=1.0):
-        """Quads ``(k, 4, 3)``; ``front``/``back``: one RGB colour, or ``(k, 3)`` one per quad."""
+    def add_quads(self, quads, front=COLOURS["surface"], back=COLOURS["surface_back"], outline=None, width=1.0,
+                  behind: float = 0.0):
+        """Quads ``(k, 4, 3)``; ``front``/``back``: one RGB colour, or ``(k, 3)`` one per quad.
+        ``behind``: the group is drawn as if it lay that far (relative to the scene's diagonal)
+        farther from the eye, so that other quads at the same place hide it (an underlay)."""
         q = np.asarray(quads, dtype=float).reshape(-1, 4, 3)
         if len(q):
             self.quads.append(q)
             self.quad_style.append((front, back, outline, float(width)))
+            self.quad_behind.append(float(behind))
 
     def add_segments(self, segments, colour=COLOURS["beam"], width=1.0, slack=0.0):
         """Line segments ``(n, 2, 3)``; ``slack``: how far (relative to each segment's length) a
@@ -153,7 +159,8 @@ class Scene:
         cols, tris, tri_ids, offset = [], [], [], 0
         for g, q in enumerate(self.quads):
             x, y, z = project(q)
-            P = np.stack([x, y, z], axis=-1)  # (k, 4, 3)
+            behind = self.quad_behind[g] if g < len(self.quad_behind) else 0.0
+            P = np.stack([x, y, z + behind * diag], axis=-1)  # (k, 4, 3)
             cols.append(self._shade(g, q, view, lights))
             k = np.arange(offset, offset + len(q))
             tris += [P[:, [0, 1, 2]], P[:, [0, 2, 3]]]
@@ -452,11 +459,19 @@ def _fine_grid(ps, layout, f, minimum: int = 6):
     return out[0], out[1]
 
 
+#: how far (relative to the scene's diagonal) an underlay is pushed back: more than a net's usual
+#: distance from its input (well under 1 %), so that the net hides it wherever it covers it
+UNDERLAY_BEHIND = 0.01
+
+
 def render_model(net, path=None, *, layout=None, beams=True, members=True, creases=True, samples: int | None = None,
-                 size=(960, 640), **view):
+                 size=(960, 640), underlay=None, **view):
     """Picture of a cyclidic net: the surface (coloured as panels when ``layout``, a
     :class:`~cyclidic_cad.fabrication.PanelLayout`, is given, with the panel edges drawn as the
-    beams), the patch boundary arcs (curved members) and the creases in red.  The surface is
+    beams), the patch boundary arcs (curved members) and the creases in red.  ``underlay``:
+    ``(k, 4, 3)`` quads of the input (a triangle as a quad with a repeated corner), drawn in
+    neutral grey (``COLOURS["input"]``) behind the net, so that what the net does not cover shows;
+    the view is fitted to the net and the underlay together.  The surface is
     drawn from the patches sampled on a refinement of the panel grid (curvature lines), the lines
     are hidden where the surface covers them; ``samples``: the least number of facets per patch
     side (default: 6, fewer on nets of more than 1,700 patches, down to 2 from 15,000, so that
@@ -464,8 +479,9 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
     returns the ``PIL.Image``."""
     sc = Scene()
     ps = net.patches
-    front = COLOURS["panel"] if layout is not None else COLOURS["surface"]
-    back = COLOURS["panel_back"] if layout is not None else COLOURS["surface_back"]
+    # in front of the grey input the net is blue even without panels (the surface's grey would not show)
+    front = COLOURS["panel"] if layout is not None or underlay is not None else COLOURS["surface"]
+    back = COLOURS["panel_back"] if layout is not None or underlay is not None else COLOURS["surface_back"]
     if samples is None:  # about 60,000 surface cells at most: finer ones are smaller than pixels
         samples = int(np.clip(math.sqrt(60_000 / max(len(ps), 1)), 2, 6))
     # patches with the same refined grid are evaluated together (one call per distinct grid)
@@ -482,6 +498,8 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
         for f, c in zip(faces, C):
             cells[f] = c
     sc.add_quads(np.concatenate(cells), front, back)
+    if underlay is not None:
+        sc.add_quads(underlay, COLOURS["input"], COLOURS["input"], behind=UNDERLAY_BEHIND)
     if layout is not None and beams:
         V, E = layout.mesh.vertices, layout.mesh.edges
         inner = layout.edge_net_edge < 0
@@ -500,12 +518,43 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
     if creases and crease.any():
         segs = np.stack([P[crease, :-1], P[crease, 1:]], axis=2).reshape(-1, 2, 3)
         sc.add_segments(segs, COLOURS["crease"], 3.2, slack=0.05)
+    if underlay is not None and not view:
+        view = _view_showing(np.concatenate(cells), sc.quads[1] if len(sc.quads) > 1 else None)
     img = sc.image(size=size, **view)
     if path is not None:
         from .atomic import atomic_path
         with atomic_path(path, suffix=".png") as tmp:
             img.save(tmp, format="PNG", optimize=True)
     return img
+
+
+def _view_showing(net_quads, underlay, size=(120, 80)) -> dict:
+    """``{"azimuth", "elevation"}`` (degrees) from which most of ``net_quads`` is seen in front of
+    ``underlay`` (the input it lies on may hide it: a strip on the inside of a torus): the default
+    view, the views along and against the net's mean normal and three more azimuths, each
+    rendered small and the net's visible pixels counted."""
+    q = np.asarray(net_quads, dtype=float)
+    n = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1]).sum(axis=0)
+    cands = [(-55.0, 28.0)] + [(-55.0 + 90.0 * k, 28.0) for k in (1, 2, 3)]
+    if np.linalg.norm(n) > 0:
+        n = n / np.linalg.norm(n)
+        for m in (n, -n):
+            cands.append((math.degrees(math.atan2(m[1], m[0])), float(np.clip(math.degrees(math.asin(
+                np.clip(m[2], -1.0, 1.0))), -85.0, 85.0))))
+    mark = np.array([255, 0, 0], dtype=np.uint8)
+    best, seen = cands[0], -1
+    for az, el in cands:
+        sc = Scene()
+        sc.add_quads(q, tuple(mark), tuple(mark))
+        if underlay is not None:
+            sc.add_quads(underlay, (0, 0, 255), (0, 0, 255), behind=UNDERLAY_BEHIND)
+        sc._shade = lambda g, qq, view, lights, sc=sc: np.broadcast_to(  # flat colours: count, do not shade
+            np.asarray(sc.quad_style[g][0], dtype=np.uint8), (len(qq), 3)).copy()
+        a = np.asarray(sc.image(size=size, azimuth=az, elevation=el, supersample=1))
+        k = int(np.count_nonzero((a[..., 0] > 200) & (a[..., 2] < 60)))
+        if k > seen:
+            best, seen = (az, el), k
+    return {"azimuth": float(best[0]), "elevation": float(best[1])}
 
 
 def colour_ramp(x) -> np.ndarray:

@@ -91,6 +91,9 @@ def parser() -> argparse.ArgumentParser:
                    help="beam and member width in metres (default: 0.08 x the shortest panel edge)")
     b.add_argument("--check-clashes", action="store_true",
                    help="check every pair of fabrication solids for overlap (OCCT Booleans); counts in the report")
+    b.add_argument("--min-coverage", default="0.9", metavar="F",
+                   help="refuse (exit 2, nothing written) a net covering less than this fraction of the input's area "
+                   "(all faces of a CAD file; default: 0.9; 0 accepts any net); see docs/build.md, Coverage")
     _remesh_args(b)
     _openings_args(b)
     _regions_args(b)
@@ -242,6 +245,14 @@ def _message(exc: CyclidicInputError, source: str | None) -> str:
     return f"{PROG}: error: {prefix}{msg}"
 
 
+def coverage_phrase(c: dict) -> str:
+    """``"covers 81.2 % of the input's area (face 0 of 30)"`` from the report's ``coverage``."""
+    from .coverage import _pct
+    face = c.get("face")
+    where = f" (face {face['index']} of {face['faces']})" if face else ""
+    return f"covers {_pct(c['fraction'])} of the input's area{where}"
+
+
 def _fmt(x):
     return "nan" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
 
@@ -283,7 +294,8 @@ def cmd_build(args, out):
             raise CyclidicInputError(f"--view must be AZ,EL in degrees (-90 <= EL <= 90), got {args.view!r}",
                                      parameter="view") from None
         view = {"azimuth": az, "elevation": el}
-    opts = BuildOptions(out=args.out, png_size=(w, h), view=view, name=args.name, unit=args.unit, panels=parse_panels(args.panels),
+    from .coverage import min_coverage_value
+    opts = BuildOptions(out=args.out, min_coverage=min_coverage_value(args.min_coverage), png_size=(w, h), view=view, name=args.name, unit=args.unit, panels=parse_panels(args.panels),
                         beams=args.beams, members=args.members, nodes=args.nodes, fair=args.fair,
                         formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
                         beam_height=args.beam_height, beam_width=args.beam_width, check_step=args.check_step,
@@ -307,7 +319,8 @@ def cmd_build(args, out):
         out.write(f"  {rep['openings']['message']}\n")
     if not args.quiet:
         out.write(f"{rep['name']}: {rep['patches']} patches, {rep['crease_edges']} crease edges, "
-                  f"{rep['panels']} panels, {rep['beams']} beams, {rep['members']} members\n")
+                  f"{rep['panels']} panels, {rep['beams']} beams, {rep['members']} members; "
+                  f"{coverage_phrase(rep['coverage'])}\n")
         out.write(f"  circularity {_fmt(rep['max_circularity_error'])}, G1 {_fmt(rep['max_g1_error_rad'])} rad, "
                   f"panel planarity {_fmt(rep['max_panel_planarity'])}, node torsion "
                   f"{_fmt(rep['max_node_torsion_rad'])} rad, step_valid {rep.get('step_valid')}\n")

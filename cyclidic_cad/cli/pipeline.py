@@ -53,6 +53,9 @@ class Source:
     remesh: object = None          # cyclidic_cad.remesh.RemeshResult when the input was remeshed
     openings: object = None        # cyclidic_cad.openings.OpeningsResult with --openings (issue 11)
     regions: object = None         # cyclidic_cad.regions.RegionsResult with --seams: STEP groups per region
+    input_mesh: object = None      # the quad mesh as read, before circularizing or opening it (its area)
+    cad_faces: list | None = None  # a CAD file: every face's area (cyclidic_cad.occ.areas.FileFace)
+    cad_face: int | None = None    # ... and the index of the face remeshed
 
 
 class SourceError(CyclidicInputError):
@@ -142,11 +145,20 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
             if ropt.mode == "never":
                 raise CyclidicInputError(f"{source}: a CAD face has to be remeshed into a circular mesh (--remesh "
                                          "never forbids it)", parameter="remesh")
+            from ..occ.areas import face_index, file_faces
             from ..occ.surfaces import read_surface
             with status("reading the face"):
                 surf = read_surface(source, face=ropt.face, unit="m")
-            src = _remeshed_source(surf, source, ext.lstrip("."), base, ropt, tol, "a CAD face",
-                                   surf.scale / 20)
+                faces = file_faces(source, unit="m")   # the whole file's area: what coverage is measured against
+            index = face_index(faces, ropt.face)
+            try:
+                src = _remeshed_source(surf, source, ext.lstrip("."), base, ropt, tol, "a CAD face",
+                                       surf.scale / 20)
+            except CyclidicInputError as exc:
+                if len(faces) > 1:   # say which of the file's faces could not be remeshed
+                    exc.args = (f"{exc} (face {index} of the file's {len(faces)} faces; --face I chooses another)",)
+                raise
+            src.cad_faces, src.cad_face = faces, index
             src.timings["load"] = time.perf_counter() - t0
             return src
         if ext in (".off", ".ply", ".stl") or ext == ".obj" and ropt.mode != "never" and not _all_quads_obj(source):
@@ -166,7 +178,7 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
         else:
             spec = read_source(source)
         kind = ext.lstrip(".")
-        src = Source(spec, kind, source)
+        src = Source(spec, kind, source, input_mesh=spec.mesh)
         src.timings["load"] = time.perf_counter() - t0
         if openings is not None:
             return _opened_source(src, openings, caps, tol, shrink_openings)
@@ -406,6 +418,7 @@ def parse_panels(text):
 @dataclass
 class BuildOptions:
     out: str = "out"
+    min_coverage: float = 0.9              # refuse a net covering less of the input's area (cli/coverage.py)
     name: str | None = None
     unit: str | None = None                # output unit; default: the input's
     panels: object = None                  # parse_panels() result, None = the default
@@ -543,8 +556,15 @@ def _build(src, opts, progress_stream, checker) -> dict:
     from .parallel import jobs_count
     jobs = jobs_count(opts.jobs)
     check_targets([os.path.join(out_dir, f"{name}.{e}") for e in _outputs(opts.formats, src)])
+    from . import coverage as _coverage
+    with T("coverage"):   # before any long step: a net on a strip of the input is refused (issue 23)
+        cov = _coverage.measure(src)
+        _coverage.check(cov, opts.min_coverage, src, factor, out_unit)
     with T("net"):
         net, frame_info = make_net(spec, opts.fair, opts.tol)
+    if not np.isfinite(cov.input_area):   # templates and JSON nets: the net is the input; its area
+        with T("coverage"):
+            cov = _coverage.measure(src, net)
     if factor != 1.0:
         from ..mobius import scale
         with T("net"):
@@ -556,6 +576,7 @@ def _build(src, opts, progress_stream, checker) -> dict:
         report["frame"] = frame_info
     if src.notes:
         report.update(src.notes)
+    report["coverage"] = cov.as_dict(factor)
     if src.design is not None:
         report["design_claims"] = src.design.claims
     capping = None
@@ -704,7 +725,9 @@ def _build(src, opts, progress_stream, checker) -> dict:
         if "png" in fmts:
             from ..render import render_model
             with T("png"), status("rendering", progress_stream):
+                under = _coverage.underlay(src)
                 render_model(net, path("png"), layout=fab.layout if fab is not None else preview_layout,
+                             underlay=None if under is None else under * factor,
                              beams=bool(fab is not None and fab.beams is not None or preview_layout is not None),
                              members=True, size=opts.png_size,
                              **(opts.view if opts.view is not None
