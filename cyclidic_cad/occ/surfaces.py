@@ -48,7 +48,10 @@ default, or ``"m"``); BREP files have no unit and are taken as they are.
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import re
+import tempfile
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -64,6 +67,7 @@ from OCP.GeomConvert import GeomConvert, GeomConvert_ApproxSurface
 from OCP.gp import gp_Pnt
 from OCP.GProp import GProp_GProps
 from OCP.IFSelect import IFSelect_RetDone
+from OCP.Message import Message, Message_Fail, Message_PrinterOStream
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 from OCP.TCollection import TCollection_ExtendedString
 from OCP.TDF import TDF_Label, TDF_LabelSequence
@@ -80,7 +84,8 @@ from ..remesh.surface import BSplineSurface, SurfaceError
 from .export import _unit, quiet_messages, saved_static
 from .step import _name
 
-__all__ = ["FaceInfo", "read_faces", "read_surface", "surface_from_shape", "CadFaceError", "FaceNotFoundError",
+__all__ = ["FaceInfo", "read_faces", "read_surface", "surface_from_shape", "CadFaceError", "CadFileError",
+           "FaceNotFoundError",
            "ClosedFaceError", "UnsupportedSurfaceError", "FORMATS"]
 
 #: file extensions -> format
@@ -103,6 +108,11 @@ class CadFaceError(SurfaceError):
     def __init__(self, message: str, *, path=None, face: int | None = None, parameter: str | None = None):
         self.path = None if path is None else os.fspath(path)
         super().__init__(message, face=face, parameter=parameter)
+
+
+class CadFileError(CadFaceError):
+    """A file OCCT cannot read as the CAD format its suffix names (garbage, empty, truncated, no
+    shapes); the one-line message names the file and, for STEP, the line OCCT's parser stopped at."""
 
 
 class FaceNotFoundError(CadFaceError):
@@ -180,14 +190,18 @@ def _xcaf_document(path, fmt: str, unit: str):
         from OCP.IGESControl import IGESControl_Controller
         IGESControl_Controller.Init_s()
         reader = IGESCAFControl_Reader()
-    with saved_static({"xstep.cascade.unit": occ_unit}), quiet_messages():
+    with saved_static({"xstep.cascade.unit": occ_unit}), quiet_messages(), _captured_messages() as said:
         reader.SetNameMode(True)
         reader.SetColorMode(False)
         reader.SetLayerMode(False)
-        if reader.ReadFile(os.fspath(path)) != IFSelect_RetDone:
-            raise OSError(f"OCCT could not read {os.fspath(path)} as {fmt.upper()}")
-        if not reader.Transfer(doc):
-            raise OSError(f"OCCT could not translate {os.fspath(path)}")
+        read = reader.ReadFile(os.fspath(path)) == IFSelect_RetDone
+        translated = read and reader.Transfer(doc)
+    if not read:
+        raise CadFileError(f"{os.fspath(path)}: not a readable {fmt.upper()} file{_reason(said())}", path=path,
+                           parameter="source")
+    if not translated:
+        raise CadFileError(f"{os.fspath(path)}: OCCT read the {fmt.upper()} file but found no shape in it (no faces)"
+                           f"{_reason(said())}", path=path, parameter="source")
     return doc
 
 
@@ -240,18 +254,72 @@ def _named_faces_xcaf(doc) -> list:
 
 
 def _load(path, unit: str) -> list:
-    """``[(face, name, part)]`` of a CAD file."""
+    """``[(face, name, part)]`` of a CAD file; :class:`CadFileError` for a file OCCT cannot read."""
     fmt = _format(path)
-    if not os.path.exists(os.fspath(path)):
-        raise FileNotFoundError(f"no such CAD file: {os.fspath(path)}")
+    where = os.fspath(path)
+    if not os.path.exists(where):
+        raise FileNotFoundError(f"no such CAD file: {where}")
+    if os.path.getsize(where) == 0:
+        raise CadFileError(f"{where}: empty file, not {_a(fmt)} file", path=path, parameter="source")
     if fmt == "brep":
+        with open(where, "rb") as fh:   # OCCT prints its complaint about a foreign file straight to stdout
+            if b"CASCADE Topology" not in fh.read(256):
+                raise CadFileError(f"{where}: not a BREP file (no 'CASCADE Topology' header)", path=path,
+                                   parameter="source")
         shape = TopoDS_Shape()
-        with quiet_messages():
-            ok = BRepTools.Read_s(shape, os.fspath(path), BRep_Builder())
+        with quiet_messages(), _captured_messages() as said:
+            try:
+                ok = BRepTools.Read_s(shape, where, BRep_Builder())
+            except Exception:  # noqa: BLE001 - OCCT's Standard_Failure on a damaged file
+                ok = False
         if not ok or shape.IsNull():
-            raise OSError(f"OCCT could not read {os.fspath(path)} as BREP")
+            raise CadFileError(f"{where}: not a readable BREP file{_reason(said())}", path=path, parameter="source")
         return [(f, None, None) for f in _faces_of(shape)]
     return _named_faces_xcaf(_xcaf_document(path, fmt, unit))
+
+
+@contextlib.contextmanager
+def _captured_messages():
+    """Send OCCT's default messenger to a temporary file for the block (instead of the
+    terminal: a broken file's parser error is then part of our one-line message, not a red line
+    on stdout); yields a function returning what was said."""
+    messenger = Message.DefaultMessenger_s()
+    printers = messenger.Printers()
+    saved = [printers.Value(i) for i in range(1, printers.Length() + 1)]
+    fd, log = tempfile.mkstemp(prefix="cyclidic-occt-", suffix=".log")
+    os.close(fd)
+    text: list = []
+    try:
+        for p in saved:
+            messenger.RemovePrinter(p)
+        capture = Message_PrinterOStream(log, False, Message_Fail)
+        messenger.AddPrinter(capture)
+        try:
+            yield lambda: text[0] if text else ""
+        finally:
+            messenger.RemovePrinter(capture)
+            del capture  # closes (and flushes) the file
+            with open(log, encoding="utf-8", errors="replace") as fh:
+                text.append(fh.read())
+    finally:
+        for p in saved:
+            messenger.AddPrinter(p)
+        os.unlink(log)
+
+
+def _a(fmt: str) -> str:
+    return ("an " if fmt == "iges" else "a ") + fmt.upper()
+
+
+def _reason(said: str) -> str:
+    """OCCT's first message, as one short clause (``" (OCCT: line 138: unexpected end of file)"``)."""
+    for line in said.splitlines():
+        line = re.sub(r"\x1b\[[0-9;]*m", "", line).strip(" *\t")
+        line = re.sub(r"^ERR StepFile\s*:\s*(Undefined Parsing:\s*)?", "", line)
+        line = re.sub(r"^Line (\d+):\s*Incorrect syntax:\s*", r"line \1: ", line)
+        if line:
+            return f" (OCCT: {line[:160]})"
+    return ""
 
 
 def _kind(surface) -> str:
