@@ -173,9 +173,8 @@ def read_off(path, *, tol: Tolerance = DEFAULT_TOLERANCE) -> PolygonMesh:
     """OFF (also COFF, NOFF, CNOFF, STOFF headers) read as the stream of tokens it is (Geomview's
     definition): the counts on the header line or after it, a vertex's values or a face's indices
     may run over several lines, ``#`` comments anywhere.  A vertex is 3 coordinates, then 3
-    normal (N), 4 colour (C) and 2 texture (ST) values, as the header says; a vertex alone on its
-    line may carry any number of values after its coordinates (writers put 3 or 4 colour values
-    there).  A face is its size and indices; what follows the last index on its line (a colour)
+    normal (N), 4 colour (C) and 2 texture (ST) values, as the header says; a COFF vertex alone
+    on its line may have a colour of 3 values (as many writers put there) instead of 4.  A face is its size and indices; what follows the last index on its line (a colour)
     is skipped.  Polygons of any size, 0-based indices."""
     path = os.fspath(path)
     toks, lines = _off_tokens(path)
@@ -233,8 +232,8 @@ def read_off(path, *, tol: Tolerance = DEFAULT_TOLERANCE) -> PolygonMesh:
                                  vertex=k)
         verts[k] = xyz
         on_line = rest_of_line(i + 1) - i
-        if (i == 0 or lines[i - 1] != lines[i]) and 3 <= on_line <= stride:
-            i += on_line                     # a vertex line: whatever its extra values
+        if (i == 0 or lines[i - 1] != lines[i]) and (on_line == stride or "C" in kw and 3 <= on_line <= stride):
+            i += on_line                     # a vertex line (a colour of 3 or 4 values)
         else:
             i += stride                      # vertices running over lines, or several on one line
 

@@ -10,7 +10,7 @@ import sys
 import pytest
 
 EXTRAS_BLOCKED = ["OCP", "cadquery", "build123d", "ifcopenshell", "rhino3dm", "ezdxf", "gmsh", "meshio", "trimesh",
-                  "dask", "distributed", "pandas", "pyarrow", "matplotlib", "PIL"]
+                  "plyfile", "dask", "distributed", "pandas", "pyarrow", "matplotlib", "PIL"]
 
 BLOCKER = '''
 import os, sys

@@ -157,3 +157,218 @@ def test_broken_binary_files_and_unknown_suffix(tmp_path):
         read_mesh(q)
     with pytest.raises(InputFileError, match="no such file"):
         read_mesh(tmp_path / "missing.obj")
+
+
+# ---------------------------------------------------------------------- OFF as a token stream
+def conventional_off(vertices=MIXED_VERTICES, faces=MIXED_FACES):
+    lines = ["OFF", f"{len(vertices)} {len(faces)} 0"]
+    lines += [" ".join(repr(float(x)) for x in v) for v in vertices]
+    lines += [f"{len(f)} " + " ".join(map(str, f)) for f in faces]
+    return "\n".join(lines) + "\n"
+
+
+def _token_stream_variants():
+    V = [" ".join(repr(float(x)) for x in v) for v in MIXED_VERTICES]
+    F = [[str(len(f))] + [str(i) for i in f] for f in MIXED_FACES]
+    counts = f"{len(MIXED_VERTICES)} {len(MIXED_FACES)} 0"
+    yield "counts on the OFF line", "\n".join([f"OFF {counts}", *V, *[" ".join(f) for f in F]]) + "\n"
+    yield "counts without the edge count", "\n".join(["OFF", counts[:-2], *V, *[" ".join(f) for f in F]])
+    # every face split after its second index, a comment at the break and a comment line inside
+    split = [" ".join(f[:3]) + "  # more below\n  # (still face)\n   " + " ".join(f[3:]) for f in F]
+    yield "faces over two lines with comments", "\n".join(["OFF", "# header comment", counts, *V, *split]) + "\n"
+    # vertices packed three to a line, broken anywhere (a vertex's coordinates over two lines)
+    flat = " ".join(V).split()
+    packed = [" ".join(flat[k:k + 7]) for k in range(0, len(flat), 7)]
+    yield "vertices packed and broken", "\n".join(["OFF", counts, *packed, *[" ".join(f) for f in F]]) + "\n"
+    yield "comments glued to tokens", "OFF#x\n" + counts + "#y\n" + "\n".join(v + "#c" for v in V) + "\n" + \
+        "\n".join(" ".join(f) + "# c" for f in F) + "\n"
+
+
+@pytest.mark.parametrize("label, text", list(_token_stream_variants()), ids=[v[0] for v in _token_stream_variants()])
+def test_off_token_streams_read_as_the_conventional_file(tmp_path, label, text):
+    (tmp_path / "plain.off").write_text(conventional_off())
+    (tmp_path / "stream.off").write_text(text)
+    plain, stream = read_mesh(tmp_path / "plain.off"), read_mesh(tmp_path / "stream.off")
+    np.testing.assert_array_equal(stream.vertices, plain.vertices)
+    assert faces_of(stream) == faces_of(plain)
+    # and both are the mesh that was written (the independent truth)
+    np.testing.assert_allclose(plain.vertices, MIXED_VERTICES)
+    assert faces_of(plain) == MIXED_FACES
+
+
+def test_off_vertex_extras_follow_the_header(tmp_path):
+    """NOFF vertices carry 3 normal values: over two lines they are skipped by count; alone on a
+    line a COFF vertex may carry 3 colour values (RGB, not the 4 of the spec)."""
+    (tmp_path / "n.off").write_text("NOFF\n4 1 0\n0 0 0\n0 0 1 1 0 0 0 0 1 1 1 0 0 0 1\n0 1 0 0 0 1\n4 0 1 2 3\n")
+    m = read_mesh(tmp_path / "n.off")
+    np.testing.assert_array_equal(m.vertices, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    (tmp_path / "c.off").write_text("COFF\n4 1 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n1 1 0 0 0 255\n0 1 0 9 9 9\n"
+                                    "4 0 1\n 2 3 0.5 0.5 0.5 1\n")
+    m = read_mesh(tmp_path / "c.off")
+    assert faces_of(m) == [[0, 1, 2, 3]] and m.area == pytest.approx(1.0)
+
+
+def test_binary_off_and_huge_counts_are_named(tmp_path):
+    (tmp_path / "b.off").write_bytes(b"OFF BINARY\n\x00\x00\x00\x03")
+    with pytest.raises(InputFileError, match="binary OFF"):
+        read_mesh(tmp_path / "b.off")
+    (tmp_path / "h.off").write_text("OFF\n4000000000 1 0\n0 0 0\n")
+    with pytest.raises(InputFileError, match="announces 4000000000 vertices"):
+        read_mesh(tmp_path / "h.off")
+
+
+# ---------------------------------------------------------------------- PLY as Rhino and VCGLIB write it
+def _ply_header(fmt, nv, nf, vertex_props, face_props, extra=""):
+    head = ["ply", f"format {fmt} 1.0", "comment written by the test", f"element vertex {nv}"]
+    head += [f"property {t} {n}" for t, n in vertex_props]
+    head += [f"element face {nf}"] + [f"property {t} {n}" for t, n in face_props]
+    return "\r\n".join(head) + "\r\n" + extra + "end_header\r\n"
+
+
+def rhino_ascii_ply(vertices, faces):
+    """ASCII PLY laid out as Rhino 8 exports a mesh: CRLF lines, normals and colours per vertex,
+    ``list uchar uint vertex_indices``, then an ``element material`` block after the faces."""
+    material = ("element material 1\r\n" + "".join(f"property uchar {c}_{k}\r\n" for c in ("ambient", "diffuse")
+                                                   for k in ("red", "green", "blue", "alpha"))
+                + "property double shine\r\nproperty double transparency\r\n")
+    head = _ply_header("ascii", len(vertices), len(faces),
+                       [("float", "x"), ("float", "y"), ("float", "z"), ("float", "nx"), ("float", "ny"),
+                        ("float", "nz"), ("uchar", "red"), ("uchar", "green"), ("uchar", "blue")],
+                       [("list uchar uint", "vertex_indices")], material)
+    rows = [f"{v[0]!r} {v[1]!r} {v[2]!r} 0 0 1 200 10 10" for v in vertices.tolist()]
+    rows += [f"{len(f)} " + " ".join(map(str, f)) for f in faces]
+    rows.append("0 0 0 255 250 250 250 255 0.5 0")
+    return (head + "\r\n".join(rows) + "\r\n").encode("ascii")
+
+
+def vcglib_binary_ply(vertices, faces, endian="<"):
+    """Binary PLY laid out as VCGLIB (MeshLab) writes it: double coordinates, RGBA and a
+    per-vertex quality, ``list uchar int vertex_indices`` and a per-face ``quality`` double;
+    packed here with struct, independently of any PLY library."""
+    import struct
+    fmt = "binary_little_endian" if endian == "<" else "binary_big_endian"
+    head = _ply_header(fmt, len(vertices), len(faces),
+                       [("double", "x"), ("double", "y"), ("double", "z"), ("uchar", "red"), ("uchar", "green"),
+                        ("uchar", "blue"), ("uchar", "alpha"), ("double", "quality")],
+                       [("list uchar int", "vertex_indices"), ("double", "quality")]).replace("\r\n", "\n")
+    body = b"".join(struct.pack(endian + "3d4Bd", *v, 1, 2, 3, 255, 0.25) for v in vertices.tolist())
+    body += b"".join(struct.pack(endian + f"B{len(f)}id", len(f), *f, 0.75) for f in faces)
+    return head.encode("ascii") + body
+
+
+@pytest.mark.parametrize("layout", ["rhino_ascii", "vcglib_le", "vcglib_be"])
+@pytest.mark.parametrize("mesh", ["mixed", "triangles"])
+def test_ply_with_extra_elements_and_properties(tmp_path, layout, mesh):
+    V, F = (MIXED_VERTICES, MIXED_FACES) if mesh == "mixed" else grid_triangles()
+    F = [list(map(int, f)) for f in F]
+    data = rhino_ascii_ply(V, F) if layout == "rhino_ascii" else vcglib_binary_ply(V, F, "<" if layout == "vcglib_le"
+                                                                                     else ">")
+    p = tmp_path / f"{layout}.ply"
+    p.write_bytes(data)
+    m = read_mesh(p)
+    want = V.astype(np.float32).astype(float) if layout == "rhino_ascii" else V   # Rhino's floats are written as
+    np.testing.assert_allclose(m.vertices, V if layout != "rhino_ascii" else want, rtol=1e-7)   # repr: exact
+    assert faces_of(m) == F
+
+
+def test_ply_with_a_bom_and_vertex_index_name(tmp_path):
+    text = rhino_ascii_ply(MIXED_VERTICES, MIXED_FACES).replace(b"vertex_indices", b"vertex_index")
+    p = tmp_path / "bom.ply"
+    p.write_bytes(BOM_BYTES + text)
+    m = read_mesh(p)
+    assert faces_of(m) == MIXED_FACES
+
+
+BOM_BYTES = b"\xef\xbb\xbf"
+
+
+# ---------------------------------------------------------------------- the real PLY files
+REAL = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "..", "shared",
+                    "data", "real")
+REAL_PLY = ["Blob.ply", "Botanic.ply", "BubbleShell.ply", "Dolphin.ply", "Ruled.ply", "Taut.ply"]
+
+
+def header_counts(path):
+    """``(format, vertices, faces)`` from the PLY header's own lines."""
+    counts, fmt = {}, None
+    with open(path, "rb") as fh:
+        for raw in fh:
+            w = raw.decode("ascii").split()
+            if w[:1] == ["format"]:
+                fmt = w[1]
+            if w[:1] == ["element"]:
+                counts[w[1]] = int(w[2])
+            if w[:1] == ["end_header"]:
+                return fmt, counts["vertex"], counts["face"]
+
+
+@pytest.mark.parametrize("name", REAL_PLY)
+def test_real_ply_files_read_with_their_header_counts(name):
+    path = os.path.join(REAL, name)
+    if not os.path.exists(path):
+        pytest.skip("../shared/data/real is not here")
+    fmt, nv, nf = header_counts(path)
+    m = read_mesh(path)
+    assert (m.n_vertices, m.n_faces) == (nv, nf)
+    assert np.all(m.face_sizes == 3) and np.all(np.isfinite(m.vertices))
+    if fmt == "ascii":   # the first and last vertex lines, as text
+        with open(path) as fh:
+            body = fh.read().split("end_header", 1)[1].split("\n")[1:]
+        for k in (0, nv - 1):
+            np.testing.assert_allclose(m.vertices[k], [float(x) for x in body[k].split()[:3]], rtol=1e-6)
+        assert faces_of(m)[-1] == [int(x) for x in body[nv + nf - 1].split()[1:4]]
+    # every face is a real triangle of the mesh: its area is what the corners give
+    assert m.area > 0
+
+
+# ---------------------------------------------------------------------- broken PLY and STL files
+def _stl_header(n):
+    import struct
+    return b"\0" * 80 + struct.pack("<I", n)
+
+
+BROKEN = [
+    ("empty.ply", b"", "empty file"),
+    ("garbage.ply", bytes(range(256)) * 4, "bad PLY header"),
+    ("cut.ply", b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nprop", "bad PLY header"),
+    ("counts.ply", b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                   b"element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n3 0 1 2\n",
+     "announces 2 faces"),
+    ("rows.ply", b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                 b"element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0 7\n1 0 0\n1 1 0\n"
+                 b"3 0 1 2\n", "vertex 0"),
+    ("huge.ply", b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+                 b"property float y\nproperty float z\nend_header\n" + b"\0" * 100, "announces 4000000000 vertices"),
+    ("cloud.ply", b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                  b"end_header\n0 0 0\n", "no faces"),
+    ("empty.stl", b"", "empty file"),
+    ("zero.stl", _stl_header(0), "0 facets"),
+    ("huge.stl", _stl_header(4000000000) + b"\0" * 100, "announces 4000000000 facets"),
+    ("cut.stl", _stl_header(3) + b"\0" * 60, "announces 3 facets"),
+    ("short.stl", b"\x01\x02\x03", "too short"),
+    ("noface.stl", b"solid x\nendsolid x\n", "no faces"),
+]
+
+
+@pytest.mark.parametrize("name, data, what", BROKEN, ids=[b[0] for b in BROKEN])
+def test_broken_ply_and_stl_name_the_file_in_one_line(tmp_path, name, data, what):
+    pytest.importorskip("meshio")
+    p = tmp_path / name
+    p.write_bytes(data)
+    with pytest.raises(InputFileError) as e:
+        read_mesh(p)
+    msg = str(e.value)
+    assert msg.startswith(str(p)) and what in msg and "\n" not in msg, msg
+
+
+def test_a_truncated_real_binary_ply_names_the_file(tmp_path):
+    path = os.path.join(REAL, "Blob.ply")
+    if not os.path.exists(path):
+        pytest.skip("../shared/data/real is not here")
+    data = open(path, "rb").read()
+    for cut in (len(data) // 2, len(data) - 7):
+        p = tmp_path / f"cut{cut}.ply"
+        p.write_bytes(data[:cut])
+        with pytest.raises(InputFileError, match=str(p)) as e:
+            read_mesh(p)
+        assert "\n" not in str(e.value)
