@@ -360,3 +360,92 @@ def test_the_step_check_started_before_loading_is_ended_when_loading_fails(tmp_p
     status, _, err = run("build", str(bad), "--out", str(tmp_path / "out"))
     assert status == 2 and "Traceback" not in err
     assert len(started) == 1 and started[0].poll() is not None   # started, and ended
+
+
+# ---------------------------------------------------------------------- unreadable mesh and CAD files
+_STEP_NO_FACES = b"""ISO-10303-21;
+HEADER;
+FILE_DESCRIPTION(('points only'),'2;1');
+FILE_NAME('p.stp','2024-01-01T00:00:00',(''),(''),'','','');
+FILE_SCHEMA(('AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }'));
+ENDSEC;
+DATA;
+#1=CARTESIAN_POINT('',(0.,0.,0.));
+ENDSEC;
+END-ISO-10303-21;
+"""
+_REAL = os.path.join(ROOT, "..", "shared", "data", "real")
+
+
+def _unreadable():
+    import struct
+    garbage = bytes(range(256)) * 4
+    ply_head = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n" \
+               b"element face 2\nproperty list uchar int vertex_indices\nend_header\n"
+    cases = [("garbage.ply", garbage), ("empty.ply", b""), ("cut.ply", ply_head[:60]),
+             ("counts.ply", ply_head + b"0 0 0\n1 0 0\n1 1 0\n3 0 1 2\n"),
+             ("garbage.stl", garbage), ("empty.stl", b""), ("zero.stl", b"\0" * 80 + struct.pack("<I", 0)),
+             ("huge.stl", b"\0" * 80 + struct.pack("<I", 4000000000) + b"\0" * 100),
+             ("ascii0.stl", b"solid x\nendsolid x\n"), ("garbage.off", garbage), ("empty.off", b""),
+             ("garbage.step", garbage), ("empty.step", b""), ("nofaces.step", _STEP_NO_FACES),
+             ("garbage.igs", garbage), ("empty.iges", b""), ("garbage.brep", garbage)]
+    torus = os.path.join(_REAL, "torus.stp")
+    if os.path.exists(torus):
+        cases.append(("cut.step", open(torus, "rb").read()[:5000]))
+    return cases
+
+
+@pytest.mark.parametrize("name, data", _unreadable(), ids=[c[0] for c in _unreadable()])
+def test_unreadable_files_exit_2_in_one_line_naming_the_file(tmp_path, capfd, name, data):
+    """Garbage, empty, truncated, no faces, counts that do not fit: ``build`` says so in one
+    line naming the file (OCCT's parser complaint folded into it, not printed on stdout) and
+    writes nothing."""
+    if name.endswith((".step", ".igs", ".iges", ".brep")):
+        pytest.importorskip("OCP")
+    else:
+        pytest.importorskip("meshio")
+    p = tmp_path / name
+    p.write_bytes(data)
+    out = tmp_path / "out"
+    err = _bad(tmp_path, "build", p, "--out", out)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and str(p) in lines[0], err
+    assert listing(out) == []
+    printed = capfd.readouterr()
+    assert "StepFile" not in printed.out + printed.err and "Error" not in printed.out, printed
+
+
+@pytest.mark.parametrize("name", ["Blob.ply", "Botanic.ply", "BubbleShell.ply", "Dolphin.ply", "Ruled.ply",
+                                  "Taut.ply"])
+def test_check_reads_the_real_ply_roofs(monkeypatch, name):
+    """``check`` on each real PLY gets past reading: the reader returns the header's counts (what
+    follows, a remeshing or a refusal naming the mesh's topology, is not a reading error)."""
+    path = os.path.join(_REAL, name)
+    if not os.path.exists(path):
+        pytest.skip("../shared/data/real is not here")
+    from cyclidic_cad.mesh_io import InputFileError
+    from cyclidic_cad.remesh import readers
+    read = readers.read_mesh
+    got = []
+
+    def spy(*a, **k):
+        try:
+            m = read(*a, **k)
+        except InputFileError as e:
+            got.append(e)
+            raise
+        got.append(m)
+        return m
+    monkeypatch.setattr(readers, "read_mesh", spy)
+    counts = {}
+    with open(path, "rb") as fh:
+        for raw in fh:
+            w = raw.split()
+            if w[:1] == [b"element"]:
+                counts[w[1].decode()] = int(w[2])
+            if w[:1] == [b"end_header"]:
+                break
+    status, _, err = run("check", path)
+    assert "internal error" not in err and status in (0, 2), err
+    assert len(got) == 1 and not isinstance(got[0], Exception), got
+    assert (got[0].n_vertices, got[0].n_faces) == (counts["vertex"], counts["face"])

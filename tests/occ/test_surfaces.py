@@ -423,3 +423,26 @@ def test_periodic_bspline_face_across_the_seam_is_segmented():
     assert s.outline is None
     assert_same_evaluation(s, face)
     assert_on_original(s, face)
+
+
+def test_unreadable_cad_files_raise_cad_file_error_naming_file_and_line(tmp_path):
+    """A STEP cut short names the line OCCT's parser stopped at; a STEP without shapes, an empty
+    IGES and a foreign BREP are CadFileError (bad input), not OSError."""
+    from cyclidic_cad.occ.surfaces import CadFileError
+    p = tmp_path / "cut.step"
+    p.write_text("ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('x'),'2;1');\nENDSEC;\nDATA;\n#1=CARTESIAN_POINT('',(0.,")
+    with pytest.raises(CadFileError, match=r"cut\.step: not a readable STEP file \(OCCT: line \d+") as e:
+        read_faces(p)
+    assert isinstance(e.value, CyclidicInputError) and e.value.path == str(p) and "\n" not in str(e.value)
+    p = tmp_path / "points.step"
+    p.write_text("ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('x'),'2;1');\nFILE_NAME('a','2020',(''),(''),'','','');\n"
+                 "FILE_SCHEMA(('AUTOMOTIVE_DESIGN'));\nENDSEC;\nDATA;\n#1=CARTESIAN_POINT('',(0.,0.,0.));\nENDSEC;\n"
+                 "END-ISO-10303-21;\n")
+    with pytest.raises(CadFileError, match="no shape"):
+        read_faces(p)
+    (tmp_path / "e.iges").write_bytes(b"")
+    with pytest.raises(CadFileError, match="empty file, not an IGES file"):
+        read_faces(tmp_path / "e.iges")
+    (tmp_path / "x.brep").write_text("hello\n")
+    with pytest.raises(CadFileError, match="not a BREP file"):
+        read_surface(tmp_path / "x.brep")
