@@ -167,7 +167,7 @@ def _fabricated(args, out, src, res, net, dt, opts, t0):
         _print(res, out)
         out.write(f"{name}: {res.split.n_regions} regions as one net, {rep['patches']} patches, {len(net.creases)} seam "
                   f"creases ({rep['crease_edges']} crease edges), {rep['panels']} panels, {rep['beams']} beams, "
-                  f"{rep['members']} members, {rep['nodes']} nodes\n")
+                  f"{rep['members']} members, {rep['nodes']} nodes; {_coverage_phrase(rep['coverage'])}\n")
         out.write(f"  panel planarity {rep['max_panel_planarity']:.3g}, node torsion {rep['max_node_torsion_rad']:.3g} rad, "
                   f"shell valid {rep.get('shell_valid')}, step_valid {rep.get('step_valid')}\n")
         if "twisted_beams" in rep:
@@ -178,6 +178,19 @@ def _fabricated(args, out, src, res, net, dt, opts, t0):
                   f"{time.perf_counter() - t0:.2f} s\n")
     ok = rep.get("shell_valid") and rep.get("step_valid") is not False and not rep.get("invalid_solids")
     return 0 if ok else 1
+
+
+def _regions_coverage(res) -> dict:
+    """The report's ``coverage`` of the regions' surface: the input faces lying in a region."""
+    from types import SimpleNamespace
+
+    from .coverage import measure
+    return measure(SimpleNamespace(remesh=None, openings=None, regions=res)).as_dict()
+
+
+def _coverage_phrase(c):
+    from . import coverage_phrase
+    return coverage_phrase(c)
 
 
 def _surface_only(args, out, src, res, dt, t0, unit, why, net=None):
@@ -197,6 +210,7 @@ def _surface_only(args, out, src, res, dt, t0, unit, why, net=None):
            "seam_angles_deg_occ": [math.degrees(s.angle) for s in shape.seam_edges],
            "step_groups": sorted(back.groups), "not_built": skipped + ["panels", "beams", "members"],
            "not_built_reason": why,
+           "coverage": _regions_coverage(res),
            **({} if net is None else {"as_net": {"creases": len(net.creases), "closure_error": float(net.closure_error)}}),
            "timings_s": {"regions": dt, "total": time.perf_counter() - t0}}
     atomic_write_text(os.path.join(args.out, f"{name}.report.json"), json.dumps(rep, indent=1, allow_nan=False) + "\n")

@@ -193,7 +193,9 @@ def test_a_real_mesh_built_into_records_reads_back_planar_and_valid(tmp_path):
     from OCP.TopoDS import TopoDS as TD
     from cyclidic_cad.cli import main
     src = os.path.join(os.path.dirname(os.path.dirname(__file__)), "data", "real", "compas", "hypar.obj")
-    assert main(["build", src, "--out", str(tmp_path), "-q"]) == 0
+    # its net covers about 64 % of the hypar (the curvature lines run diagonally to the square's sides):
+    # what is tested here is the records, so the strip is accepted explicitly
+    assert main(["build", src, "--out", str(tmp_path), "-q", "--min-coverage", "0.5"]) == 0
     rep = json.loads((tmp_path / "hypar.report.json").read_text())
     assert rep["step_valid"] is True and rep["step_check"]["surface_faces"] == rep["patches"]
     groups = read_step(tmp_path / "hypar.step").groups
