@@ -6,11 +6,18 @@
   understood; everything else (``vt``, ``vn``, groups, materials, lines) is ignored.  meshio's
   readers are not used for these two formats because its OFF reader takes triangles only and its
   OBJ reader mishandles negative indices and cannot say on which line a file is broken.
-* **PLY and STL** (binary or ASCII) go through `meshio <https://pypi.org/project/meshio/>`_, or
-  `trimesh <https://pypi.org/project/trimesh/>`_ when meshio is missing.  meshio keeps PLY's
-  polygons (its cell blocks, in file order); trimesh triangulates them.  STL's triangle soup is
-  welded (bit-identical corners become one vertex).  Neither library is in FreeCAD's Python:
-  there a PLY or STL file raises an error saying to install the ``remesh`` extra.
+* **OFF** is a stream of tokens (Geomview's definition): counts on the header line or after it,
+  vertices and faces over several lines, ``#`` comments anywhere (:func:`read_off`).
+* **PLY** (binary or ASCII) goes through `plyfile <https://pypi.org/project/plyfile/>`_, which
+  reads whatever elements and properties a writer adds (Rhino's ``element material``, VCGLIB's
+  per-face ``quality``) and keeps polygons; meshio, tried first before, fails on VCGLIB's binary
+  files.  Without plyfile, meshio or trimesh (which triangulates) read it.
+* **STL** (binary or ASCII) goes through `meshio <https://pypi.org/project/meshio/>`_, or
+  `trimesh <https://pypi.org/project/trimesh/>`_ when meshio is missing; its triangle soup is
+  welded (bit-identical corners become one vertex).  None of these libraries is in FreeCAD's
+  Python: there a PLY or STL file raises an error saying to install the ``remesh`` extra.
+* A PLY header's counts and a binary STL's facet count are checked against the file's size
+  before any array is allocated.
 
 Every broken file raises :class:`cyclidic_cad.mesh_io.InputFileError` naming the file and, for
 the text parsers, the line, and the face or vertex as the user wrote it (OBJ: 1-based);
