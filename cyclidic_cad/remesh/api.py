@@ -4,7 +4,10 @@
 
 1. *surface*: a :class:`~cyclidic_cad.remesh.surface.Surface` as given, or a smooth B-spline
    fitted to a polygon mesh (:func:`cyclidic_cad.remesh.fit.fit_surface`);
-2. *principal mesh*: curvature lines traced and crossed (:func:`principal_mesh`);
+2. *principal mesh*: the quads of the principal cross field's parametrisation, over the whole
+   region (:func:`cyclidic_cad.remesh.fieldmesh.field_mesh`), or curvature lines traced and
+   crossed (:func:`principal_mesh`); by default the first, and the second too where the first
+   covers less than :data:`COVERED` of the region, whichever covers more (:func:`principal_quads`);
 3. *circularize*: every quad moved onto a circle with the vertices held near their places on the
    surface (a principal mesh is circular up to its discretisation, so the moves are small); a
    result with folded quads is never accepted;
@@ -19,8 +22,8 @@ itself (deviation at rounding level):
 >>> from cyclidic_cad.remesh import FunctionSurface, remesh
 >>> cyl = FunctionSurface(lambda u, v: np.stack([np.cos(u), np.sin(u), v], -1), ((0, 1.5), (0, 1)))
 >>> r = remesh(cyl, target=0.4)
->>> r.report()["faces"], bool(r.deviation.max_relative < 1e-9)
-(4, True)
+>>> r.report()["faces"], r.report()["method"], bool(r.deviation.max_relative < 1e-9)
+(6, 'cross field', True)
 """
 from __future__ import annotations
 
@@ -38,7 +41,7 @@ from ..analysis.quads import corner_angles
 from .mesher import PrincipalMesh, RemeshError, principal_mesh
 from .surface import Surface
 
-__all__ = ["RemeshResult", "remesh", "as_surface"]
+__all__ = ["RemeshResult", "remesh", "as_surface", "principal_quads", "METHODS"]
 
 
 @dataclass
@@ -81,7 +84,8 @@ class RemeshResult:
             "surface": self.surface.name,
             "target_edge": pm.target,
             "faces": int(self.mesh.n_faces), "vertices": int(self.mesh.n_vertices),
-            "lines": list(pm.lines),
+            "lines": list(pm.lines), "method": pm.notes.get("method"),
+            "field_refused": pm.notes.get("field_refused"),
             "coverage": pm.coverage, "boundary": pm.notes.get("boundary"), "overhang": pm.notes.get("overhang"),
             "edge_length_min": e[0], "edge_length_max": e[1],
             "max_corner_error_deg_before_circularize": pm.max_corner_error_deg,
@@ -123,8 +127,44 @@ def as_surface(source, *, tol: Tolerance = DEFAULT_TOLERANCE):
     return fitted.surface, fitted
 
 
+METHODS = ("auto", "field", "trace")
+
+
+def principal_quads(surface, target: float | None = None, counts=None, *, tol: Tolerance = DEFAULT_TOLERANCE,
+                    boundary: str = "inside", method: str = "auto") -> PrincipalMesh:
+    """The quad mesh along ``surface``'s principal directions by ``method``:
+
+    * ``"field"``: from the principal cross field over the whole region
+      (:func:`cyclidic_cad.remesh.fieldmesh.field_mesh`; through umbilics, on spheres and planes);
+    * ``"trace"``: curvature lines traced from two central lines and crossed
+      (:func:`cyclidic_cad.remesh.mesher.principal_mesh`; stops at umbilics);
+    * ``"auto"``: the field, and the traced lines where the field cannot make a regular grid
+      (singularities in the region) or with ``counts`` (faces along the central lines).
+
+    ``notes["method"]`` says which made the mesh (and ``notes["field_refused"]`` why the field
+    did not, under ``"auto"``)."""
+    if method not in METHODS:
+        raise RemeshError(f"method must be one of {', '.join(METHODS)}, got {method!r}", parameter="method")
+    if method == "trace" or (method == "auto" and target is None):
+        pm = principal_mesh(surface, target, counts, tol=tol, boundary=boundary)
+        pm.notes.setdefault("method", "traced lines")
+        return pm
+    if target is None:
+        raise RemeshError("the cross-field method needs a target edge length", parameter="target")
+    from .fieldmesh import field_mesh
+    try:
+        return field_mesh(surface, target, tol=tol, boundary=boundary)
+    except RemeshError as exc:
+        if method == "field":
+            raise
+        pm = principal_mesh(surface, target, counts, tol=tol, boundary=boundary)
+        pm.notes["method"] = "traced lines"
+        pm.notes["field_refused"] = str(exc)
+        return pm
+
+
 def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance = DEFAULT_TOLERANCE,
-           closeness: float = 0.1, samples: int = 4, boundary: str = "inside") -> RemeshResult:
+           closeness: float = 0.1, samples: int = 4, boundary: str = "inside", method: str = "auto") -> RemeshResult:
     """Remesh ``source`` along its curvature lines into a cyclidic net.
 
     Parameters
@@ -145,6 +185,8 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
     boundary:
         ``"inside"`` (quads inside the input's outline) or ``"cover"`` (quads covering it,
         overhanging by up to one quad): see :func:`~cyclidic_cad.remesh.mesher.principal_mesh`.
+    method:
+        How the quads are laid: ``"auto"``, ``"field"`` or ``"trace"`` (:func:`principal_quads`).
 
     Raises
     ------
@@ -152,39 +194,82 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
         Naming what failed: no quad inside the region, an umbilic surface, a circularization that
         folds quads, a net with singular patches.
     """
-    from ..optimize import circularize
     T = {}
     t0 = time.perf_counter()
     surface, fitted = as_surface(source, tol=tol)
     T["fit"] = time.perf_counter() - t0
+    if method not in METHODS:
+        raise RemeshError(f"method must be one of {', '.join(METHODS)}, got {method!r}", parameter="method")
+    if method != "auto" or target is None:
+        return _remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T)
+    # auto: the cross field first; the traced lines too where it fails or covers less than
+    # COVERED, and whichever net covers more
+    tried, errors = [], []
+    for m in ("field", "trace"):
+        try:
+            tried.append(_remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, m, dict(T)))
+        except RemeshError as exc:
+            errors.append((m, exc))
+        if tried and tried[-1].principal.coverage >= COVERED:
+            break
+    if not tried:
+        raise errors[0][1]
+    best = max(tried, key=lambda r: r.principal.coverage)
+    for m, exc in errors:
+        best.principal.notes[f"{m}_refused"] = str(exc)
+    for r in tried:
+        if r is not best:
+            best.principal.notes[f"{'field' if r.principal.notes.get('method') == 'cross field' else 'trace'}_coverage"] = \
+                r.principal.coverage
+    return best
+
+
+#: The coverage at which ``method="auto"`` takes the cross field's net without trying the traced lines.
+COVERED = 0.9
+
+
+def _remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T) -> RemeshResult:
+    """:func:`remesh` by one ``method`` on a surface (``fitted``: the fit it came from, or None)."""
+    from ..optimize import circularize
     t0 = time.perf_counter()
-    pm = principal_mesh(surface, target, counts, tol=tol, boundary=boundary)
+    pm = principal_quads(surface, target, counts, tol=tol, boundary=boundary, method=method)
     T["principal_mesh"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    # As circular as the solver can make it (target 1e-3 tol.circularity): the frame carried around
-    # a loop of faces turns by about the sum of the enclosed faces' residuals, and the net checks
-    # that against tol.frame.  The solver may stop at its precision floor above that target:
-    # what counts is that the net can be built (checked below), not the solver's flag.
-    opt = circularize(pm.mesh, tol=tol, closeness=closeness, tangential=1.0, fairness=0.0,
-                      target=1e-3 * tol.circularity)
-    T["circularize"] = time.perf_counter() - t0
-    folded = getattr(opt, "folded_faces", None)
-    if (folded is not None and len(folded)) or not (opt.max_residual <= tol.circularity):
-        raise RemeshError(f"the principal mesh of {surface.name!r} ({pm.mesh.n_faces} quads) could not be made "
-                          f"circular: {opt.message}", parameter="target")
-    mesh = opt.mesh
-    t0 = time.perf_counter()
-    targets = target_corner_frames(mesh, pm.normals, pm.directions)
-    frame, rms = fit_frame(mesh, targets)
-    try:
-        net = CyclidicNet(mesh, frame, (), tol)
-    except FrameClosureError as exc:
-        raise RemeshError(f"the circularized principal mesh of {surface.name!r} ({mesh.n_faces} quads, worst face "
-                          f"residual {opt.max_residual:.2g}) does not carry one frame consistently: {exc}; a coarser "
-                          f"target, or a looser Tolerance(frame=...) for very large meshes", edge=exc.edge) from exc
-    from ..patches import PatchSet, cyclide_control_nets
-    sing = np.nonzero(PatchSet(*cyclide_control_nets(mesh.quads, net.t1, net.t2), tol).singular)[0]
-    T["net"] = time.perf_counter() - t0
+    dropped = 0
+    for attempt in range(4):
+        t0 = time.perf_counter()
+        # As circular as the solver can make it (target 1e-3 tol.circularity): the frame carried around
+        # a loop of faces turns by about the sum of the enclosed faces' residuals, and the net checks
+        # that against tol.frame.  The solver may stop at its precision floor above that target:
+        # what counts is that the net can be built (checked below), not the solver's flag.
+        opt = circularize(pm.mesh, tol=tol, closeness=closeness, tangential=1.0, fairness=0.0,
+                          target=1e-3 * tol.circularity)
+        T["circularize"] = T.get("circularize", 0.0) + time.perf_counter() - t0
+        folded = getattr(opt, "folded_faces", None)
+        if (folded is not None and len(folded)) or not (opt.max_residual <= tol.circularity):
+            raise RemeshError(f"the principal mesh of {surface.name!r} ({pm.mesh.n_faces} quads) could not be made "
+                              f"circular: {opt.message}", parameter="target")
+        mesh = opt.mesh
+        t0 = time.perf_counter()
+        targets = target_corner_frames(mesh, pm.normals, pm.directions)
+        frame, rms = fit_frame(mesh, targets)
+        try:
+            net = CyclidicNet(mesh, frame, (), tol)
+        except FrameClosureError as exc:
+            raise RemeshError(f"the circularized principal mesh of {surface.name!r} ({mesh.n_faces} quads, worst face "
+                              f"residual {opt.max_residual:.2g}) does not carry one frame consistently: {exc}; a coarser "
+                              f"target, or a looser Tolerance(frame=...) for very large meshes", edge=exc.edge) from exc
+        from ..patches import PatchSet, cyclide_control_nets
+        sing = np.nonzero(PatchSet(*cyclide_control_nets(mesh.quads, net.t1, net.t2), tol).singular)[0]
+        T["net"] = T.get("net", 0.0) + time.perf_counter() - t0
+        # a cross-field mesh loses the few quads next to its singularities whose patches are
+        # singular (said in notes["dropped_singular"] and in the coverage), then is built again
+        if not len(sing) or pm.notes.get("method") != "cross field" or attempt == 3 or len(sing) > max(2, 0.02 * mesh.n_faces):
+            break
+        keep = np.ones(mesh.n_faces, dtype=bool)
+        keep[sing] = False
+        from .fieldmesh import subset
+        pm = subset(pm, keep)
+        dropped += len(sing)
     if len(sing):
         raise RemeshError(f"{len(sing)} patches of the remeshed net are singular (faces "
                           f"{', '.join(str(int(f)) for f in sing[:8])}{' ...' if len(sing) > 8 else ''}): the quads "
@@ -192,6 +277,8 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
                           "before circularizing), where the curvature lines bend fast near an umbilic or the surface "
                           "is not smooth enough at this density: choose a smaller target or smooth the input",
                           face=int(sing[0]))
+    if dropped:
+        pm.notes["dropped_singular"] = dropped
     t0 = time.perf_counter()
     ref = None
     if fitted is not None:

@@ -59,35 +59,40 @@ def test_principal_directions_of_a_rotated_torus_grid():
     assert np.allclose(np.sort(np.stack([p.k1, p.k2], 1), axis=1), truth, atol=1e-6)
 
 
+@pytest.mark.parametrize("method", ["trace", "field"])
 @pytest.mark.parametrize("name,target", [("torus", 0.06), ("catenoid", 0.04), ("enneper", 0.03),
                                          ("revolution", 0.06), ("dupin_cyclide", 0.03)])
-def test_remesh_follows_closed_form_curvature_lines(name, target):
+def test_remesh_follows_closed_form_curvature_lines(name, target, method):
     f, _, dom, _ = S.case(name)
     s = FunctionSurface(f, dom, name=name)
-    r = remesh(s, target=target)
+    r = remesh(s, target=target, method=method)
     pm = r.principal
-    # along the true curvature lines, corners right-angled before circularization
+    # along the true curvature lines, corners right-angled before circularization (the traced
+    # lines: to 1 deg; the cross field's, whose spacing is not evened out by inserted lines, the
+    # issue's 2 deg)
     assert _edge_alignment_deg(pm, lambda uv: _true_directions(name, uv)) < 0.5
-    assert pm.max_corner_error_deg < 1.0
+    assert pm.max_corner_error_deg < (1.0 if method == "trace" else 2.0)
     assert not r.net.patches.singular.any()
     assert r.deviation.max_relative <= 0.005
-    assert pm.coverage > 0.6
+    assert pm.coverage > (0.6 if method == "trace" else 0.8)
     # the fitted frame: net normals agree with the surface normals at the vertices
     assert r.frame_rms_deg < 0.5
     lo, hi = pm.edge_length_range
-    assert hi <= 2.0 * target              # lines are added where a family spreads
+    assert hi <= 2.0 * target              # lines are added where a family spreads / spacing kept
     if name != "dupin_cyclide":            # ... never removed where it converges (the cyclide's do, 3.5x)
         assert 0.5 * target <= lo
 
 
+@pytest.mark.parametrize("method", ["trace", "field"])
 @pytest.mark.parametrize("name", ["catenoid", "enneper"])
-def test_deviation_falls_at_least_quadratically(name):
+def test_deviation_falls_at_least_quadratically(name, method):
     f, _, dom, L = S.case(name)
     s = FunctionSurface(f, dom, name=name)
-    d1 = remesh(s, target=L).deviation
-    d2 = remesh(s, target=L / 2).deviation
-    # observed order of convergence (2 = quadratic; measured 2.0 to 2.3 here)
-    assert np.log2(d1.max / d2.max) >= 1.9
+    d1 = remesh(s, target=L, method=method).deviation
+    d2 = remesh(s, target=L / 2, method=method).deviation
+    # observed order of convergence (2 = quadratic; measured 2.0 to 2.3 traced, 1.9 to 2.3 from
+    # the cross field, whose lattice meets the outline anew at each density)
+    assert np.log2(d1.max / d2.max) >= (1.9 if method == "trace" else 1.8)
     assert np.log2(d1.mean / d2.mean) >= 1.9
 
 
@@ -96,7 +101,7 @@ def test_remeshed_dupin_cyclide_is_the_cyclide():
     inversion, its samples lie on the torus."""
     name = "dupin_cyclide"
     f, _, dom, L = S.case(name)
-    r = remesh(FunctionSurface(f, dom, name=name), target=L)
+    r = remesh(FunctionSurface(f, dom, name=name), target=L, method="trace")
     g = np.linspace(0, 1, 5)
     P = r.net.patches.evaluate(g, g).reshape(-1, 3)
     c, k = np.array([1.0, 4.5, 2.0]), 9.0
@@ -106,12 +111,15 @@ def test_remeshed_dupin_cyclide_is_the_cyclide():
     assert np.abs(np.hypot(rho - 3.0, y[:, 2]) - 1.0).max() < 1e-8
 
 
-def test_remeshed_torus_lies_on_the_torus():
+@pytest.mark.parametrize("method,bound", [("trace", 1e-9), ("field", 1e-7)])
+def test_remeshed_torus_lies_on_the_torus(method, bound):
+    """Traced lines are the meridians and parallels to the integrator's precision; the cross
+    field's polished lines to about 1e-10 rad of the edge angles (the polish stops there)."""
     f, _, dom, L = S.case("torus")
-    r = remesh(FunctionSurface(f, dom), target=L)
+    r = remesh(FunctionSurface(f, dom), target=L, method=method)
     g = np.linspace(0, 1, 5)
     P = r.net.patches.evaluate(g, g).reshape(-1, 3)
-    assert np.abs(np.hypot(np.hypot(P[:, 0], P[:, 1]) - 3.0, P[:, 2]) - 1.0).max() < 1e-9
+    assert np.abs(np.hypot(np.hypot(P[:, 0], P[:, 1]) - 3.0, P[:, 2]) - 1.0).max() < bound
 
 
 @pytest.mark.parametrize("graph,half,target", [("hypar", (1.0, 1.0), 0.1), ("ellipsoid", (1.2, 0.8), 0.08)])

@@ -51,10 +51,16 @@ def test_compas_tubemesh_builds_and_stays_near_the_mesh():
     assert rep["fit"]["parametrization"] in ("plane", "lscm", "harmonic")
 
 
-def test_a_nearly_umbilic_vault_is_refused_with_the_reason():
+def test_a_nearly_umbilic_vault_traced_is_refused_and_the_cross_field_meshes_across_its_umbilics():
     m = read_mesh(os.path.join(DATA, "quadmesh_planar.obj"))
     with pytest.raises(RemeshError, match="umbilic"):
-        remesh(m, target=m.mean_edge_length)
+        remesh(m, target=m.mean_edge_length, method="trace")
+    r = remesh(m, target=m.mean_edge_length)
+    pm = r.principal
+    assert pm.notes["method"] == "cross field" and pm.notes["singularities"] >= 1
+    assert not r.net.patches.singular.any() and r.deviation.max_relative < 0.02
+    # still a strip of the vault (the mesh is cut open from each singularity): said, not hidden
+    assert 0.2 < pm.coverage < 0.9
 
 
 def test_lines_stop_at_the_umbilics_of_an_elliptic_paraboloid():
