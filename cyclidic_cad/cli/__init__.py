@@ -218,8 +218,14 @@ def _remesh_options(args):
 
 def _remesh_summary(rep) -> str:
     d = rep["deviation"]
-    return (f"  remeshed along curvature lines ({rep.get('reason', '')}): {rep['faces']} faces, target edge "
-            f"{rep['target_edge']:.4g}, coverage {100 * rep['coverage']:.1f} % of the input's area\n"
+    how = "by the principal cross field" if rep.get("method") == "cross field" else "by traced lines"
+    sing = ""
+    if rep.get("method") == "cross field" and rep.get("singularities"):
+        sing = (f"  {rep['singularities']} singularities of the field (where a quad mesh along it needs irregular "
+                f"vertices): the net is cut open from each to the outline ({rep['cuts']} cuts, "
+                f"{rep['cut_length']:.3g} long in all)\n")
+    return (f"  remeshed along curvature lines {how} ({rep.get('reason', '')}): {rep['faces']} faces, target edge "
+            f"{rep['target_edge']:.4g}, coverage {100 * rep['coverage']:.1f} % of the input's area\n{sing}"
             f"  corners {rep['max_corner_error_deg_before_circularize']:.2f} deg from 90 before circularizing; "
             f"deviation from the input max {d['max']:.3g} (input units; {100 * d['max_relative']:.3g} % of its size), mean "
             f"{d['mean']:.3g}\n")

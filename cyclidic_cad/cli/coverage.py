@@ -261,8 +261,15 @@ def check(cov: Coverage, min_coverage: float, src=None, factor: float = 1.0, uni
         umb = st.get("umbilics") or []
         if umb:
             shown = ", ".join(_fmt_point(np.asarray(p) * factor) for p in umb[:4])
-            parts.append(f"{len(umb)} curvature lines stop at umbilics (a net cannot cross one), at {shown}"
-                         + (" ..." if len(umb) > 4 else "") + f" ({unit})")
+            field = src is not None and src.notes.get("remeshed", {}).get("method") == "cross field"
+            if field:   # the cross field's singular points: the net is cut open from each to the outline
+                parts.append(f"the principal cross field has {len(umb)} singularities (umbilics, where a quad mesh "
+                             f"along curvature lines needs irregular vertices), at {shown}"
+                             + (" ..." if len(umb) > 4 else "") + f" ({unit}); the net is cut open from each to "
+                             "the outline and leaves out the quads along the cuts")
+            else:
+                parts.append(f"{len(umb)} curvature lines stop at umbilics (a net cannot cross one), at {shown}"
+                             + (" ..." if len(umb) > 4 else "") + f" ({unit})")
         boundary = (src.notes.get("remeshed", {}).get("boundary") if src is not None else None)
         trimmed = src is not None and getattr(src.remesh.surface, "outline", None) is not None
         if boundary == "inside" and trimmed and near is not None and near >= inside:

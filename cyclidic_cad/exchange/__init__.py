@@ -28,7 +28,8 @@ __all__ = ["MissingDependencyError", "EXTRAS", "require", "missing_extra"]
 
 #: optional top-level module -> the extra of ``pyproject.toml`` that installs it
 EXTRAS = {"OCP": "occ", "PIL": "occ", "cadquery": "cadquery", "build123d": "build123d", "ifcopenshell": "ifc",
-          "rhino3dm": "3dm", "ezdxf": "dxf", "meshio": "remesh", "trimesh": "remesh", "gmsh": "structure",
+          "rhino3dm": "3dm", "ezdxf": "dxf", "meshio": "remesh", "trimesh": "remesh", "plyfile": "remesh",
+          "gmsh": "structure",
           "dask": "structure", "distributed": "structure", "pandas": "structure", "pyarrow": "structure",
           "matplotlib": "structure"}
 #: how the message names a module whose import name is not its package's

@@ -7,7 +7,9 @@
 2. *principal mesh*: the quads of the principal cross field's parametrisation, over the whole
    region (:func:`cyclidic_cad.remesh.fieldmesh.field_mesh`), or curvature lines traced and
    crossed (:func:`principal_mesh`); by default the first, and the second too where the first
-   covers less than :data:`COVERED` of the region, whichever covers more (:func:`principal_quads`);
+   covers less than :data:`COVERED` of the region or has no singularity, whichever covers more
+   (the traced lines where they cover within :data:`EXACT_MARGIN` of a singularity-free field's:
+   they are exact) (:func:`principal_quads`);
 3. *circularize*: every quad moved onto a circle with the vertices held near their places on the
    surface (a principal mesh is circular up to its discretisation, so the moves are small); a
    result with folded quads is never accepted;
@@ -85,7 +87,12 @@ class RemeshResult:
             "target_edge": pm.target,
             "faces": int(self.mesh.n_faces), "vertices": int(self.mesh.n_vertices),
             "lines": list(pm.lines), "method": pm.notes.get("method"),
-            "field_refused": pm.notes.get("field_refused"),
+            "field_refused": pm.notes.get("field_refused"), "trace_refused": pm.notes.get("trace_refused"),
+            "singularities": pm.notes.get("singularities"),
+            "singular_points": [list(map(float, p)) for p in self.surface.points(pm.umbilics[:, 0], pm.umbilics[:, 1])]
+            if pm.notes.get("method") == "cross field" and len(pm.umbilics) else [],
+            "cuts": len(pm.notes.get("cuts", ())), "cut_length": pm.notes.get("cut_length"),
+            "dropped_singular": pm.notes.get("dropped_singular", 0),
             "coverage": pm.coverage, "boundary": pm.notes.get("boundary"), "overhang": pm.notes.get("overhang"),
             "edge_length_min": e[0], "edge_length_max": e[1],
             "max_corner_error_deg_before_circularize": pm.max_corner_error_deg,
@@ -131,7 +138,7 @@ METHODS = ("auto", "field", "trace")
 
 
 def principal_quads(surface, target: float | None = None, counts=None, *, tol: Tolerance = DEFAULT_TOLERANCE,
-                    boundary: str = "inside", method: str = "auto") -> PrincipalMesh:
+                    boundary: str = "inside", method: str = "auto", spread: float = 1.6) -> PrincipalMesh:
     """The quad mesh along ``surface``'s principal directions by ``method``:
 
     * ``"field"``: from the principal cross field over the whole region
@@ -141,7 +148,8 @@ def principal_quads(surface, target: float | None = None, counts=None, *, tol: T
     * ``"auto"``: the field, and the traced lines where the field cannot make a regular grid
       (singularities in the region) or with ``counts`` (faces along the central lines).
 
-    ``notes["method"]`` says which made the mesh (and ``notes["field_refused"]`` why the field
+    ``spread``: the cross field's mesh gets a line between two of a family further apart than
+    that many targets (0: none).  ``notes["method"]`` says which made the mesh (and ``notes["field_refused"]`` why the field
     did not, under ``"auto"``)."""
     if method not in METHODS:
         raise RemeshError(f"method must be one of {', '.join(METHODS)}, got {method!r}", parameter="method")
@@ -153,7 +161,7 @@ def principal_quads(surface, target: float | None = None, counts=None, *, tol: T
         raise RemeshError("the cross-field method needs a target edge length", parameter="target")
     from .fieldmesh import field_mesh
     try:
-        return field_mesh(surface, target, tol=tol, boundary=boundary)
+        return field_mesh(surface, target, tol=tol, boundary=boundary, spread=spread)
     except RemeshError as exc:
         if method == "field":
             raise
@@ -203,18 +211,24 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
     if method != "auto" or target is None:
         return _remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T)
     # auto: the cross field first; the traced lines too where it fails or covers less than
-    # COVERED, and whichever net covers more
+    # COVERED, and whichever net covers more -- and where the field has no singularity in the
+    # region, the traced lines whenever they cover nearly as much (EXACT_MARGIN): they lie on the
+    # curvature lines to the integrator's precision, the polished lattice to about 1e-8 of the size
     tried, errors = [], []
     for m in ("field", "trace"):
         try:
             tried.append(_remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, m, dict(T)))
         except RemeshError as exc:
             errors.append((m, exc))
-        if tried and tried[-1].principal.coverage >= COVERED:
+        if m == "field" and tried and tried[-1].principal.coverage >= COVERED and \
+                tried[-1].principal.notes.get("singularities"):
             break
     if not tried:
         raise errors[0][1]
     best = max(tried, key=lambda r: r.principal.coverage)
+    if len(tried) == 2 and not tried[0].principal.notes.get("singularities") and \
+            tried[1].principal.coverage >= tried[0].principal.coverage - EXACT_MARGIN:
+        best = tried[1]
     for m, exc in errors:
         best.principal.notes[f"{m}_refused"] = str(exc)
     for r in tried:
@@ -226,14 +240,37 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
 
 #: The coverage at which ``method="auto"`` takes the cross field's net without trying the traced lines.
 COVERED = 0.9
+#: ``method="auto"`` on a surface whose field has no singularity: the traced lines' net is kept when it
+#: covers at most this much less of the region than the cross field's.
+EXACT_MARGIN = 0.03
 
 
 def _remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T) -> RemeshResult:
     """:func:`remesh` by one ``method`` on a surface (``fitted``: the fit it came from, or None)."""
-    from ..optimize import circularize
+    try:
+        return _remesh_once(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T, 1.6)
+    except RemeshError as exc:
+        if method == "trace" or not getattr(exc, "inserted_lines", 0):
+            raise
+        # lines added where a family spreads can make quads that cannot be circularized: once more without
+        retry = _remesh_once(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T, 0.0)
+        retry.principal.notes["spread_refused"] = str(exc)
+        return retry
+
+
+def _remesh_once(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T, spread):
     t0 = time.perf_counter()
-    pm = principal_quads(surface, target, counts, tol=tol, boundary=boundary, method=method)
+    pm = principal_quads(surface, target, counts, tol=tol, boundary=boundary, method=method, spread=spread)
     T["principal_mesh"] = time.perf_counter() - t0
+    try:
+        return _build_remeshed(surface, fitted, pm, tol, closeness, samples, T)
+    except RemeshError as exc:
+        exc.inserted_lines = pm.notes.get("inserted_lines", 0)
+        raise
+
+
+def _build_remeshed(surface, fitted, pm, tol, closeness, samples, T):
+    from ..optimize import circularize
     dropped = 0
     for attempt in range(4):
         t0 = time.perf_counter()
@@ -245,6 +282,16 @@ def _remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, 
                           target=1e-3 * tol.circularity)
         T["circularize"] = T.get("circularize", 0.0) + time.perf_counter() - t0
         folded = getattr(opt, "folded_faces", None)
+        field = pm.notes.get("method") == "cross field"
+        if folded is not None and len(folded) and field and attempt < 3 and len(folded) <= max(2, 0.02 * pm.mesh.n_faces):
+            # a cross-field mesh loses the few quads that fold when circularized (next to its
+            # singularities), and is circularized again (notes["dropped_folded"], the coverage)
+            keep = np.ones(pm.mesh.n_faces, dtype=bool)
+            keep[np.asarray(folded, dtype=np.int64)] = False
+            from .fieldmesh import subset
+            pm = subset(pm, keep)
+            pm.notes["dropped_folded"] = pm.notes.get("dropped_folded", 0) + len(folded)
+            continue
         if (folded is not None and len(folded)) or not (opt.max_residual <= tol.circularity):
             raise RemeshError(f"the principal mesh of {surface.name!r} ({pm.mesh.n_faces} quads) could not be made "
                               f"circular: {opt.message}", parameter="target")

@@ -287,28 +287,39 @@ def field_parametrization(field: CrossField, h: float, *, lam: float = 0.01) -> 
     return FieldParametrization(field, corner, U, V, F, keep, h, paths, sing)
 
 
-def _lattice_points(par: FieldParametrization, offset=(0.0, 0.0)):
-    """``(keys (p, 2) int, uv (p, 2) float, triangle (p,) int, sign)``: the integer points of
-    ``(U, V) - offset`` in the images of the kept, unfolded triangles, one per place (a point
-    on an edge shared by two triangles of one sheet is kept once; the same key on another sheet
-    of the map, far away, is another point)."""
+def _levels(values, offset):
+    """The integer levels (shifted by ``offset``) that ``values`` span."""
+    v = values[np.isfinite(values)]
+    return np.arange(np.floor(v.min() - offset) - 1, np.ceil(v.max() - offset) + 2) + offset
+
+
+def _lattice_points(par: FieldParametrization, levels):
+    """``(keys (p, 2) int, uv (p, 2) float, triangle (p,) int, sign)``: the points where ``U``
+    and ``V`` take the values ``levels = (LU, LV)`` (sorted; a key is the pair of level indices)
+    in the images of the kept, unfolded triangles, one per place (a point on an edge shared by two
+    triangles of one sheet is kept once; the same key on another sheet of the map, far away, is
+    another point)."""
     g = par.field.grid
+    LU, LV = levels
     tid = np.nonzero(par.kept)[0]
     T = g.triangles[tid]
     C = par.corner[tid]
-    W = np.stack([par.U - offset[0], par.V - offset[1]], -1)[C]          # (t, 3, 2)
+    W = np.stack([par.U, par.V], -1)[C]          # (t, 3, 2)
     e1, e2 = W[:, 1] - W[:, 0], W[:, 2] - W[:, 0]
     det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
     sgn = np.sign(np.median(det))
     ok = det * sgn > 1e-12 * np.abs(det).max()
-    lo = np.ceil(W.min(axis=1) - 1e-12).astype(np.int64)
-    hi = np.floor(W.max(axis=1) + 1e-12).astype(np.int64)
+    wmin, wmax = W.min(axis=1), W.max(axis=1)
+    lo = np.stack([np.searchsorted(LU, wmin[:, 0] - 1e-12), np.searchsorted(LV, wmin[:, 1] - 1e-12)], 1)
+    hi = np.stack([np.searchsorted(LU, wmax[:, 0] + 1e-12, "right"), np.searchsorted(LV, wmax[:, 1] + 1e-12, "right")],
+                  1) - 1
     keys, uvs, tris = [], [], []
     span = np.maximum(hi - lo, -1)
     for dk in range(int(span[:, 0].max(initial=-1)) + 1):
         for dl in range(int(span[:, 1].max(initial=-1)) + 1):
             sel = ok & (dk <= span[:, 0]) & (dl <= span[:, 1])
-            q = (lo[sel] + [dk, dl]).astype(float)
+            key = lo[sel] + [dk, dl]
+            q = np.stack([LU[key[:, 0]], LV[key[:, 1]]], -1)
             r = q - W[sel, 0]
             d = det[sel]
             b1 = (r[:, 0] * e2[sel, 1] - r[:, 1] * e2[sel, 0]) / d
@@ -317,7 +328,7 @@ def _lattice_points(par: FieldParametrization, offset=(0.0, 0.0)):
             inside = (b0 >= -1e-9) & (b1 >= -1e-9) & (b2 >= -1e-9)
             idx = np.nonzero(sel)[0][inside]
             bb = np.stack([b0, b1, b2], -1)[inside]
-            keys.append(q[inside].astype(np.int64))
+            keys.append(key[inside].astype(np.int64))
             uvs.append(np.einsum("pk,pki->pi", bb, g.uv[T[idx]]))
             tris.append(tid[idx])
     keys = np.concatenate(keys) if keys else np.zeros((0, 2), np.int64)
@@ -335,13 +346,15 @@ def _lattice_points(par: FieldParametrization, offset=(0.0, 0.0)):
 
 def field_mesh(surface, target: float, *, tol: Tolerance = DEFAULT_TOLERANCE, boundary: str = "inside",
                field: CrossField | None = None, lam: float = 0.01, polish: bool = True,
-               **field_options) -> PrincipalMesh:
+               spread: float = 1.6, **field_options) -> PrincipalMesh:
     """The quad mesh of ``surface``'s region along its principal cross field, edges of about
     ``target`` (see the module's text).  ``boundary``: ``"inside"`` (quads with four corners in
     the region) or ``"cover"`` (quads with a corner in it, overhanging the outline by up to one
     quad).  ``field``: a precomputed :class:`~cyclidic_cad.remesh.crossfield.CrossField`
     (``field_options`` go to :func:`~cyclidic_cad.remesh.crossfield.principal_cross_field`).
 
+    ``spread``: where two neighbouring lines of a family are further apart than ``spread``
+    targets somewhere, a line is added between them (0: never).
     ``polish``: then move every vertex on the surface so that the mesh's polylines are
     curvature lines where the surface is anisotropic (:func:`polish_lines`).
 
@@ -357,19 +370,50 @@ def field_mesh(surface, target: float, *, tol: Tolerance = DEFAULT_TOLERANCE, bo
         raise RemeshError(f"boundary must be 'inside' or 'cover', got {boundary!r}", parameter="boundary")
     if not (np.isfinite(target) and target > 0):
         raise RemeshError(f"target must be a positive length, got {target!r}", parameter="target")
+    import time
+    t0 = time.perf_counter()
     cf = field if field is not None else principal_cross_field(surface, target, tol=tol, **field_options)
     g = cf.grid
+    T = {"field": time.perf_counter() - t0}
+    t0 = time.perf_counter()
     par = field_parametrization(cf, target, lam=lam)
+    T["parametrisation"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
     best = None
     for off in ((0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)):
-        cand = _extract(surface, par, off, boundary)
+        levels = (_levels(par.U, off[0]), _levels(par.V, off[1]))
+        cand = _extract(surface, par, levels, boundary)
         if cand is not None and (best is None or cand[0] > best[0]):
-            best = cand
+            best, best_levels = cand, levels
+    # where a family spreads (lines leaving an umbilic like spokes), a line is added between two
+    # whose quads have sides longer than `spread` targets, along its whole length, as the traced
+    # lines do; a few rounds
+    inserted = 0
+    for _ in range(4 if best is not None and spread else 0):
+        gaps = best[6]
+        new_levels = []
+        for fam in (0, 1):
+            L = best_levels[fam]
+            long = np.nonzero(gaps[fam] > spread * target)[0]
+            long = long[long + 1 < len(L)]
+            new_levels.append(np.sort(np.r_[L, 0.5 * (L[long] + L[long + 1])]))
+            inserted += len(long)
+        if all(len(a) == len(b) for a, b in zip(new_levels, best_levels)):
+            break
+        # where the spreading family converges again, the added lines come close to their
+        # neighbours: those slivers (a side under 0.3 targets) are left out, and the round is
+        # kept only if it then covers more
+        cand = _extract(surface, par, tuple(new_levels), boundary, min_side=0.3)
+        if cand is None or cand[0] < 1.01 * best[0]:
+            break
+        best, best_levels = cand, tuple(new_levels)
     if best is None:
         raise RemeshError(f"surface {surface.name!r}: the cross-field parametrisation at target {target:.4g} makes no "
                           f"quad inside the region (size {surface.scale:.4g}); choose a smaller target",
                           parameter="target")
-    _, uv, faces, cells, dirs_f, keys = best
+    _, uv, faces, cells, dirs_f, keys, _, _ = best
+    T["quads"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
     polished = None
     if polish:
         uv, polished = polish_lines(surface, uv, faces, keys, weight_scale=cf.notes["kappa"], target=target)
@@ -386,6 +430,7 @@ def field_mesh(surface, target: float, *, tol: Tolerance = DEFAULT_TOLERANCE, bo
             remap = -np.ones(len(uv), dtype=np.int64)
             remap[used] = np.arange(len(used))
             faces, uv, dirs_f = remap[faces], uv[used], dirs_f[used]
+    T["polish"] = time.perf_counter() - t0
     X = surface.points(uv[:, 0], uv[:, 1])
     nrm = surface.normals(uv[:, 0], uv[:, 1])
     mesh = QuadMesh(X, faces)
@@ -406,7 +451,9 @@ def field_mesh(surface, target: float, *, tol: Tolerance = DEFAULT_TOLERANCE, bo
                           "singularities": int(sing_in.sum()), "singularities_outside": int((~sing_in).sum()),
                           "cuts": cuts, "cut_length": float(sum(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()
                                                                 for c in cuts)),
-                          "field_nodes": int(len(g.uv)), "lam": lam, "polish": polished})
+                          "field_nodes": int(len(g.uv)), "lam": lam, "polish": polished,
+                          "outline_weight": cf.notes.get("outline_weight"), "timings_s": T,
+                          "inserted_lines": inserted})
 
 
 def _sides_cross(quads_uv, a, b):
@@ -548,12 +595,13 @@ def _open_holes(quads, X, keep):
     return keep
 
 
-def _extract(surface, par: FieldParametrization, offset, boundary):
+def _extract(surface, par: FieldParametrization, levels, boundary, min_side: float = 0.05):
     """``(score, uv, faces, cells, directions)`` of the lattice quads at ``offset``, or ``None``:
     a quad is four lattice points ``(k, l), (k+1, l), (k+1, l+1), (k, l+1)`` of one sheet of the
     map (each corner the point of its key nearest to the first corner, within two edges), with
-    sides of 0.25 to 4 edges and turning with the field."""
-    keys, uv, tri, sgn = _lattice_points(par, offset)
+    sides of ``min_side`` to 4 edges and turning with the field (with lines added where a family
+    spreads, ``min_side`` drops the slivers they make where it converges again)."""
+    keys, uv, tri, sgn = _lattice_points(par, levels)
     if len(keys) < 4:
         return None
     X = surface.points(uv[:, 0], uv[:, 1])
@@ -592,7 +640,7 @@ def _extract(surface, par: FieldParametrization, offset, boundary):
     sel = inq.all(axis=1) if boundary == "inside" else inq.any(axis=1)
     q = X[quads]
     edge = np.linalg.norm(np.roll(q, -1, axis=1) - q, axis=2)
-    sel &= (edge.max(axis=1) <= 4.0 * h) & (edge.min(axis=1) >= 0.05 * h)
+    sel &= (edge.max(axis=1) <= 4.0 * h) & (edge.min(axis=1) >= min_side * h)
     # the side (k, l) -> (k+1, l) runs along the first field direction of its triangle
     f1 = par.f[tri[quads[:, 0]], 0]
     side = q[:, 1] - q[:, 0]
@@ -617,6 +665,16 @@ def _extract(surface, par: FieldParametrization, offset, boundary):
         quads, cells = quads[keep], cells[keep]
     if not len(quads):
         return None
+    # the longest side between two neighbouring lines of each family: (k, l) -> (k+1, l) and
+    # (k, l+1) -> (k+1, l+1) lie between U-lines k and k+1
+    q = X[quads]
+    gaps = []
+    for fam, (s0, s1) in enumerate((((0, 1), (3, 2)), ((0, 3), (1, 2)))):
+        n_l = len(levels[fam])
+        g_ = np.zeros(n_l)
+        for i0, i1 in (s0, s1):
+            np.maximum.at(g_, cells[:, fam], np.linalg.norm(q[:, i1] - q[:, i0], axis=1))
+        gaps.append(g_)
     used = np.unique(quads)
     remap = -np.ones(len(keys), dtype=np.int64)
     remap[used] = np.arange(len(used))
@@ -628,7 +686,9 @@ def _extract(surface, par: FieldParametrization, offset, boundary):
         faces = faces[:, ::-1][:, [3, 0, 1, 2]]
     F1 = par.f[tri[used], 0]
     area = _quad_area(X[used][faces])
-    return float(area.sum()), uv, faces, cells, F1, keys[used]
+    Q = X[used][faces]
+    slivers = int(np.count_nonzero(np.linalg.norm(np.roll(Q, -1, axis=1) - Q, axis=2).min(axis=1) < 0.3 * h))
+    return float(area.sum()), uv, faces, cells, F1, keys[used], gaps, slivers
 
 
 def subset(pm: PrincipalMesh, keep) -> PrincipalMesh:

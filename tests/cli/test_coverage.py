@@ -102,8 +102,9 @@ def test_a_covered_remeshed_mesh_builds_with_its_coverage_on_the_line(tmp_path):
 
 
 def test_a_strip_is_refused_leaving_nothing_and_built_with_min_coverage_0(tmp_path):
-    """z = 2x^2 + y^2 over [-0.6, 0.6] x [-0.4, 0.4] has umbilics at (+-0.25, 0) (where the
-    curvature lines stop): its net covers well under 90 %."""
+    """z = 2x^2 + y^2 over [-0.6, 0.6] x [-0.4, 0.4] has umbilics at (+-0.25, 0), where the
+    principal cross field has its singularities and the net is cut open: at the mesh's own edge
+    length (plus the outline's staircase) it covers well under 90 %."""
     path = _grid_mesh(tmp_path / "ell.obj", lambda x, y: 2 * x * x + y * y, (-0.6, 0.6), (-0.4, 0.4))
     out = tmp_path / "o"
     status, so, se = run("build", path, "--out", out, *FAST)
@@ -121,8 +122,8 @@ def test_a_strip_is_refused_leaving_nothing_and_built_with_min_coverage_0(tmp_pa
     cov = report(out, "ell")["coverage"]
     assert cov["source"] == "remeshed" and 0.3 < cov["fraction"] < 0.9
     assert cov["covered_area"] == pytest.approx(cov["fraction"] * cov["input_area"])
-    # the lines stop (tol.umbilic: where the principal curvatures come within a band of each other)
-    # around the umbilics (+-0.25, 0, 0.125) of the surface (k1 = k2 where 1 + (4x)^2 = 2), not elsewhere
+    # the net stops (cut open from the field's singularities) at the umbilics (+-0.25, 0, 0.125)
+    # of the surface (k1 = k2 where 1 + (4x)^2 = 2), not elsewhere
     umb = np.array(cov["stops"]["umbilics"])
     assert len(umb) >= 1
     d = np.min(np.linalg.norm(umb[:, None, :] - np.array([[0.25, 0, 0.125], [-0.25, 0, 0.125]])[None], axis=2), axis=1)
@@ -138,7 +139,8 @@ def test_a_strip_is_refused_leaving_nothing_and_built_with_min_coverage_0(tmp_pa
     assert status == 0, se
     full = _grey(tmp_path / "full" / "four_patch_crease.png")
     uncovered = 1 - cov["fraction"]
-    assert 0.3 * uncovered < strip < 2 * uncovered and full < 0.1 * strip, (strip, full, uncovered)
+    # (thin uncovered strips along the cuts show less grey than their area, seen at a slant)
+    assert 0.2 * uncovered < strip < 2 * uncovered and full < 0.1 * strip, (strip, full, uncovered)
 
 
 @pytest.mark.parametrize("value", ["1.5", "-0.1", "nan", "ninety"])
