@@ -137,9 +137,9 @@ def parser() -> argparse.ArgumentParser:
     z.add_argument("--max-iter", type=int, default=200)
 
     r = sub.add_parser("remesh", help="remesh a surface or mesh along its curvature lines into a circular quad mesh",
-                       description="Trace the curvature lines of IN (a CAD face .step/.iges/.brep, or a mesh "
-                       ".obj/.off/.ply/.stl fitted by a smooth surface first), make the quad mesh of their crossings, "
-                       "circularize it, fit the net's frame to the surface and measure the net's distance from IN. "
+                       description="Lay quads along the curvature lines of IN (a CAD face .step/.iges/.brep, or a "
+                       "mesh .obj/.off/.ply/.stl fitted by a smooth surface first) -- by its principal cross field or "
+                       "by traced lines (--lines) --, circularize them, fit the net's frame to the surface and measure the net's distance from IN. "
                        "Writes OUT (.json: the net input format with the fitted frame; .obj: the mesh only).")
     r.add_argument("input", metavar="IN")
     r.add_argument("--out", required=True, metavar="OUT.json|OUT.obj", help="the circular mesh")
@@ -148,6 +148,9 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--face", default="0", help="which face of a CAD file: index or name (default: 0)")
     r.add_argument("--boundary", choices=("inside", "cover"), default="inside",
                    help="quads inside IN's outline, or covering it (overhanging by up to one quad)")
+    r.add_argument("--lines", choices=("auto", "field", "trace"), default="auto",
+                   help="how the quads are laid: field (the principal cross field over the whole input), trace "
+                   "(curvature lines traced from two central lines; stop at umbilics), auto (default)")
     r.add_argument("--report", default=None, metavar="R.json", help="also write the remesh report as JSON")
 
     f = sub.add_parser("freecad-install", help="install the FreeCAD workbench into FreeCAD's Mod folder",
@@ -170,6 +173,11 @@ def _remesh_args(p):
     p.add_argument("--boundary", choices=("inside", "cover"), default="inside",
                    help="remeshing: quads inside the input's outline, or covering it (overhanging by up to one "
                    "quad) (default: inside)")
+    p.add_argument("--lines", choices=("auto", "field", "trace"), default="auto",
+                   help="remeshing: how the quads are laid: field (the principal cross field over the whole input, "
+                   "through umbilics), trace (curvature lines traced from two central lines; they stop at umbilics), "
+                   "auto (the field, and the traced lines where they cover as much or the field covers little; "
+                   "default)")
 
 
 def _openings_args(p):
@@ -213,7 +221,8 @@ def _remesh_options(args):
     if t is not None and not (math.isfinite(t) and t > 0):
         raise CyclidicInputError(f"--target must be a positive length, got {t}", parameter="target")
     face = int(args.face) if str(args.face).lstrip("-").isdigit() else args.face
-    return RemeshOptions(getattr(args, "remesh", "auto"), t, face, getattr(args, "boundary", "inside"))
+    return RemeshOptions(getattr(args, "remesh", "auto"), t, face, getattr(args, "boundary", "inside"),
+                         getattr(args, "lines", "auto"))
 
 
 def _remesh_summary(rep) -> str:
@@ -517,7 +526,7 @@ def cmd_remesh(args, out):
     if not os.path.exists(args.input):
         raise CyclidicInputError(f"{args.input}: no such file", parameter="IN")
     opts = _remesh_options(args)
-    src = load(args.input, remesh=RemeshOptions("always", opts.target, opts.face, opts.boundary))
+    src = load(args.input, remesh=RemeshOptions("always", opts.target, opts.face, opts.boundary, opts.lines))
     r = src.remesh
     rep = src.notes["remeshed"]
     out.write(f"{args.input}: {'CAD face' if os.path.splitext(args.input)[1].lower() in CAD_EXTENSIONS else 'mesh'} "

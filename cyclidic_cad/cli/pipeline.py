@@ -74,13 +74,15 @@ class RemeshOptions:
     off the principal curvature directions are remeshed; circular meshes and nearly principal
     quad meshes are kept), ``"always"`` or ``"never"``.  ``target``: edge length in the input's
     units (default: the input mesh's mean edge length, or 1/20 of a CAD face's size).
-    ``face``: which face of a CAD file (index or name).  ``boundary``: ``"inside"`` (quads
+    ``face``: which face of a CAD file (index or name).  ``lines``: the remeshing method
+    (``"auto"``, ``"field"``, ``"trace"``: :func:`cyclidic_cad.remesh.remesh`).  ``boundary``: ``"inside"`` (quads
     inside the input's outline) or ``"cover"`` (quads covering it, overhanging by up to one)."""
 
     mode: str = "auto"
     target: float | None = None
     face: object = 0
     boundary: str = "inside"
+    lines: str = "auto"
 
 
 def _off_principal(mesh, tol):
@@ -98,7 +100,7 @@ def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", t
     target = opts.target if opts.target is not None else default_target
     t1 = time.perf_counter()
     with status(f"remeshing along curvature lines (target edge {target:.4g})"):
-        r = remesh(surface_or_mesh, target=target, tol=tol, boundary=opts.boundary)
+        r = remesh(surface_or_mesh, target=target, tol=tol, boundary=opts.boundary, method=opts.lines)
     spec = NetSpec(r.mesh, r.net.frame, [], "m", name)
     src = Source(spec, kind, path)
     src.remesh = r

@@ -55,7 +55,7 @@ parameter area of the mesh, ``n`` its vertex count), i.e. about nine mesh vertic
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -101,12 +101,15 @@ class FittedSurface:
     outline: (b, 2) float
         Parameter image of the mesh's boundary loop (in the mesh's boundary order).
     mesh: PolygonMesh
-        The input.
+        The input (a mesh with several boundary loops and no handles: cut open into a disk,
+        :meth:`PolygonMesh.cut_to_disk`, its seams' vertices doubled).
     fit_error: FitError
     parametrization: str
         ``"plane"``, ``"lscm"`` or ``"harmonic"``: the map that was used.
     smoothing, lam:
         The smoothing factor and the resulting weight ``lambda`` of the thin-plate term.
+    seams: list of (k,) int
+        Where the input was cut open (vertex paths of the input mesh), if it was.
     """
 
     surface: BSplineSurface
@@ -117,6 +120,7 @@ class FittedSurface:
     parametrization: str
     smoothing: float
     lam: float
+    seams: list = field(default_factory=list)
 
     def mesh_distance(self, n: int = 100):
         """Distances from surface points on an ``n x n`` parameter grid inside the outline to the
@@ -434,7 +438,8 @@ def fit_surface(mesh: PolygonMesh, *, smoothing="auto", resolution=None,
     ----------
     mesh:
         A :class:`PolygonMesh`, a topological disk (one boundary loop, Euler characteristic 1,
-        one piece); anything else is a ``MeshError`` saying what it is.
+        one piece), or one piece without handles with several boundary loops (cut open into a
+        disk first: ``seams``); anything else is a ``MeshError`` saying what it is.
     smoothing:
         ``"auto"`` (default): the first of :data:`SMOOTHING_LADDER` (1.5, 1, 0.7, 0.5, 0.35,
         0.25) whose fit keeps the rms vertex residual within :data:`AUTO_RMS` (0.1) mean edge
@@ -461,6 +466,12 @@ def fit_surface(mesh: PolygonMesh, *, smoothing="auto", resolution=None,
     if order not in (2, 3):
         raise MeshError(f"order must be 2 (thin plate) or 3, got {order!r}", parameter="order")
 
+    seams = []
+    if not mesh.is_closed and mesh.n_components == 1 and len(mesh.boundary_loops()) > 1 and \
+            mesh.euler_characteristic == 2 - len(mesh.boundary_loops()):
+        # a roof with openings, a tube: cut open into a disk along shortest seams (the geometry
+        # is unchanged; the net is open along them)
+        mesh, seams = mesh.cut_to_disk()
     uv0, method, loop = parametrize(mesh, parametrization, tol)
     uv = _normalise(uv0, mesh, method)
     used = np.unique(mesh.face_indices)
@@ -497,4 +508,4 @@ def fit_surface(mesh: PolygonMesh, *, smoothing="auto", resolution=None,
     sc = mesh.scale
     err = FitError(float(r.max()), float(np.sqrt(np.mean(r * r))), float(r.max() / sc),
                    float(np.sqrt(np.mean(r * r)) / sc))
-    return FittedSurface(surf, uv, outline, mesh, err, method, float(smoothing), lam)
+    return FittedSurface(surf, uv, outline, mesh, err, method, float(smoothing), lam, seams)

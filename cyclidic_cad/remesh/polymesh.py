@@ -323,6 +323,104 @@ class PolygonMesh:
         loops.sort(key=lambda lp: (-len(lp), -length(lp)))
         return loops
 
+    def cut_to_disk(self):
+        """``(mesh, seams)``: a mesh of one piece without handles but with several boundary loops
+        (a roof with openings, a tube) cut open into a disk, along a shortest path of edges from
+        every inner loop to the loops already joined to the outer one; the path's vertices are
+        doubled (the faces on its left get the copies), so the geometry is unchanged.  ``seams``:
+        the paths, as ``(k,)`` vertex indices of the input.  A disk is returned as it is (no
+        seams); a mesh with handles or several pieces is a ``MeshError``."""
+        loops = self.boundary_loops()
+        if self.n_components != 1 or not loops or self.euler_characteristic != 2 - len(loops):
+            raise MeshError(f"{self.name}: only a mesh of one piece without handles can be cut open into a disk "
+                            f"({self.n_components} pieces, {len(loops)} boundary loops, Euler characteristic "
+                            f"{self.euler_characteristic})", parameter="mesh")
+        mesh, seams, origin = self, [], np.arange(self.n_vertices)
+        for _ in range(len(loops) - 1):
+            loops = mesh.boundary_loops()
+            if len(loops) == 1:
+                break
+            path = mesh._seam(loops)
+            seams.append(origin[path])
+            mesh, copies = mesh._cut_along(path)
+            origin = np.r_[origin, origin[copies]]
+        return mesh, seams
+
+    def _seam(self, loops):
+        """The shortest path of edges (through interior vertices) from the last boundary loop to
+        the first (the longest)."""
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import dijkstra
+        n = len(self._vertices)
+        on_loop = -np.ones(n, dtype=np.int64)
+        for k, lp in enumerate(loops):
+            on_loop[lp] = k
+        src, dst = loops[-1], loops[0]
+        e = self.edges
+        ok = np.ones(len(e), dtype=bool)
+        for side in (0, 1):
+            lab = on_loop[e[:, side]]
+            ok &= (lab < 0) | (lab == len(loops) - 1) | (lab == 0)
+        # no path runs along a boundary loop
+        bnd = self.boundary_halfedges
+        key = set(map(tuple, np.sort(bnd, axis=1).tolist()))
+        ok &= np.array([tuple(x) not in key for x in e.tolist()])
+        w = np.linalg.norm(self._vertices[e[ok, 0]] - self._vertices[e[ok, 1]], axis=1)
+        g = coo_matrix((w, (e[ok, 0], e[ok, 1])), shape=(n, n))
+        dist, pred, _ = dijkstra(g, directed=False, indices=src, min_only=True, return_predecessors=True)
+        t = int(dst[np.argmin(dist[dst])])
+        if not np.isfinite(dist[t]):
+            raise MeshError(f"{self.name}: no path of edges joins boundary loop at vertex {int(src[0])} to the outer "
+                            "loop", vertex=int(src[0]))
+        path = [t]
+        while pred[path[-1]] >= 0:
+            path.append(int(pred[path[-1]]))
+        return np.array(path[::-1], dtype=np.int64)
+
+    def _cut_along(self, path):
+        """``(mesh, copies)``: the mesh with the vertices of ``path`` (boundary to boundary)
+        doubled for the faces on its left; ``copies``: the doubled input vertices, in the order
+        of their new indices."""
+        faces = [list(f) for f in self.faces]
+        nxt, prv = {}, {}
+        for fi, f in enumerate(faces):
+            k = len(f)
+            for j, v in enumerate(f):
+                nxt[(fi, v)] = f[(j + 1) % k]
+                prv[(fi, v)] = f[(j - 1) % k]
+        by_next, by_prev = {}, {}             # (v, w) -> the face in which w follows / precedes v
+        for (fi, v), w in nxt.items():
+            by_next[(v, w)] = fi
+        for (fi, v), u in prv.items():
+            by_prev[(v, u)] = fi
+        left = {}
+        m = len(path)
+        for i, v in enumerate(path.tolist()):
+            group = []
+            if i + 1 < m:                      # from the face left of v -> next, counter-clockwise
+                f = by_next.get((v, int(path[i + 1])))
+                stop = int(path[i - 1]) if i > 0 else None
+                while f is not None and f not in group:
+                    group.append(f)
+                    u = prv[(f, v)]
+                    if stop is not None and u == stop:
+                        break
+                    f = by_next.get((v, u))
+            else:                              # the last vertex: from the face left of prev -> v, clockwise
+                f = by_prev.get((v, int(path[i - 1])))
+                while f is not None and f not in group:
+                    group.append(f)
+                    w = nxt[(f, v)]
+                    f = by_prev.get((v, w))
+            left[v] = group
+        n = len(self._vertices)
+        copies = np.array(path, dtype=np.int64)
+        for k, v in enumerate(path.tolist()):
+            for fi in left[v]:
+                faces[fi] = [n + k if x == v else x for x in faces[fi]]
+        V = np.vstack([self._vertices, self._vertices[copies]])
+        return PolygonMesh(V, faces, name=self.name), copies
+
     @cached_property
     def n_components(self) -> int:
         """Number of edge-connected components (over the vertices used by faces)."""

@@ -197,3 +197,25 @@ def test_one_face_of_a_torus_file_covers_a_thirtieth_and_says_so(tmp_path):
     assert cov["fraction"] == pytest.approx(face["face_coverage"] * face["face_area"] / cov["input_area"])
     assert 0.01 < cov["fraction"] < 0.05
     assert _grey(tmp_path / "o" / "torus.png") > 0.5    # the other 29 faces in grey
+
+
+def test_lines_chooses_how_a_mesh_is_remeshed(tmp_path):
+    """``--lines``: the cross field meshes z = 2x^2 + y^2 through its umbilics (+-0.25, 0) and
+    covers far more of it than the traced lines, which stop there; the report says which."""
+    import json
+    path = _grid_mesh(tmp_path / "ell.obj", lambda x, y: 2 * x * x + y * y, (-0.6, 0.6), (-0.4, 0.4))
+    cov = {}
+    for lines in ("field", "trace"):
+        rep = tmp_path / f"{lines}.json"
+        status, so, se = run("remesh", path, "--out", tmp_path / f"{lines}.obj", "--lines", lines, "--report", rep)
+        assert status == 0, se
+        r = json.loads(rep.read_text())
+        assert r["method"] == ("cross field" if lines == "field" else "traced lines")
+        cov[lines] = r["coverage"]
+        if lines == "field":
+            pts = np.array(r["singular_points"])
+            d = np.min(np.linalg.norm(pts[:, None, :2] - np.array([[0.25, 0.0], [-0.25, 0.0]])[None], axis=2), axis=1)
+            assert r["singularities"] == len(pts) >= 2 and d.max() < 0.12   # two of the mesh's edges
+    assert cov["field"] > cov["trace"] + 0.2
+    status, _, se = run("remesh", path, "--out", tmp_path / "x.obj", "--lines", "magic")
+    assert status == 2 and "--lines" in se

@@ -208,11 +208,21 @@ def _grid(n, m):
     return V, F
 
 
-def test_refuses_an_annulus_naming_the_loop_count():
-    V, F = _grid(4, 4)
-    keep = [f for f in F.tolist() if f != [6, 11, 12, 7]]          # remove a middle face: a hole
-    with pytest.raises(MeshError, match="2 boundary loops"):
-        fit_surface(PolygonMesh(V, keep))
+def test_a_plate_with_openings_is_cut_open_and_fitted():
+    """A flat 8 x 6 grid with two faces taken out (two openings): cut open along two seams from
+    the openings to the outline, fitted, and the fit is the plane itself."""
+    V, F = _grid(8, 6)
+    keep = [f for k, f in enumerate(F.tolist()) if k not in (2 * 6 + 2, 5 * 6 + 3)]   # cells (2, 2), (5, 3)
+    mesh = PolygonMesh(V, keep)
+    assert len(mesh.boundary_loops()) == 3
+    fit = fit_surface(mesh)
+    assert len(fit.seams) == 2 and fit.mesh.is_disk
+    assert fit.mesh.area == pytest.approx(mesh.area, rel=1e-12)
+    assert np.allclose(fit.mesh.vertices[:mesh.n_vertices], mesh.vertices)
+    for seam in fit.seams:                                           # from an opening to the outline
+        assert seam[0] in set(np.concatenate(mesh.boundary_loops()[1:]).tolist())
+    u, v, ins = fit.surface.sample(40)
+    assert np.abs(fit.surface.points(u[ins], v[ins])[:, 2]).max() < 1e-12
 
 
 def test_refuses_a_closed_mesh():

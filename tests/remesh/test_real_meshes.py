@@ -3,7 +3,11 @@
 * COMPAS ``hypar.obj`` lies exactly on z = 0.24 (x - 2.5)(y - 2.5) + 1.5 (checked to 1.8e-15 when
   it was collected): the remeshed net is measured against that closed form.
 * COMPAS ``tubemesh.obj``, a vault free of umbilics: it builds; measured against the mesh itself.
-* COMPAS ``quadmesh_planar.obj``, a nearly umbilic vault: refused with the reason.
+* COMPAS ``quadmesh_planar.obj``, a nearly umbilic vault: refused by the traced lines with the
+  reason, meshed across its umbilics by the principal cross field.
+* From ``../shared/data/real`` (skipped where absent): a pillow-shaped equilibrium roof with six
+  singularities of its principal field, a CMC tube (two boundary loops: cut open into a disk), a
+  gridshell roof as binary PLY; each measured against the input mesh itself.
 """
 import os
 
@@ -84,3 +88,24 @@ def test_cover_reaches_over_the_outline():
     assert cover.principal.coverage > inside.principal.coverage + 0.1
     assert 0 < cover.principal.notes["overhang"] < 0.3
     assert cover.report()["singular_patches"] == 0
+
+
+SHARED = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "..", "shared",
+                      "data", "real")
+
+
+@pytest.mark.parametrize("name,least", [("M2_eq_quad2_orthoEqu.obj", 0.75), ("cmc1.obj", 0.8), ("Dolphin.ply", 0.65)])
+def test_whole_roofs_made_by_other_people(name, least):
+    """Before the cross field these were a strip of 20 % (the pillow), refused ("2 boundary loops",
+    the tube) or unreadable (the binary PLY); now the net covers most of each and stays within 1 %
+    of the input mesh's size from it (exact point-triangle distances, both ways)."""
+    path = os.path.join(SHARED, name)
+    if not os.path.exists(path):
+        pytest.skip("../shared/data/real is not here")
+    m = read_mesh(path)
+    r = remesh(m, target=m.mean_edge_length)
+    rep = r.report()
+    assert rep["method"] == "cross field" and rep["singular_patches"] == 0
+    assert rep["coverage"] >= least
+    assert r.deviation.max_relative < 0.01
+    assert r.mesh.circularity_residuals().max() < 1e-9
