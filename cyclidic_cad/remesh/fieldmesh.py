@@ -281,6 +281,14 @@ def field_parametrization(field: CrossField, h: float, *, lam: float = 0.01) -> 
         return spla.spsolve(M, B.T @ rhs, permc_spec="MMD_AT_PLUS_A")
 
     U, V = solve(F[tk, 0], F[tk, 1]), solve(F[tk, 1], F[tk, 0])
+    # the weak spacing term lets the whole map shrink where the field is not integrable: scale
+    # each so that its lines are `h` apart at the median over the region's triangles
+    inside = g.inside[T[tk]].all(axis=1)
+    sel = inside if inside.any() else np.ones(len(tk), dtype=bool)
+    for X in (U, V):
+        grad = np.linalg.norm(np.einsum("tki,tk->ti", G[tk][sel], X[cidx.reshape(-1, 3)[sel]]), axis=1) * h
+        med = float(np.median(grad[grad > 0])) if np.any(grad > 0) else 1.0
+        X /= med
     cmap = -np.ones(int(corner.max()) + 1, dtype=np.int64)
     cmap[used] = np.arange(m)
     corner = np.where(keep[:, None], cmap[corner], -1)
@@ -344,6 +352,52 @@ def _lattice_points(par: FieldParametrization, levels):
     return keys[keep], uvs[keep], tris[keep], float(sgn)
 
 
+def _inner_singularities(cf: CrossField) -> int:
+    """How many of the field's singular triangles touch the region."""
+    g = cf.grid
+    return int(g.inside[g.triangles[cf.singular_triangles]].any(axis=1).sum()) if len(cf.singular_triangles) else 0
+
+
+def _lattice_mesh(surface, cf: CrossField, target, lam, boundary, spread, T):
+    """``(best extraction, parametrisation, lines inserted)`` of one field, or ``None``; ``T``
+    accumulates the stages' seconds."""
+    import time
+    t0 = time.perf_counter()
+    par = field_parametrization(cf, target, lam=lam)
+    T["parametrisation"] += time.perf_counter() - t0
+    t0 = time.perf_counter()
+    best = None
+    for off in ((0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)):
+        levels = (_levels(par.U, off[0]), _levels(par.V, off[1]))
+        cand = _extract(surface, par, levels, boundary)
+        if cand is not None and (best is None or cand[0] > best[0]):
+            best, best_levels = cand, levels
+    # where a family spreads (lines leaving an umbilic like spokes), a line is added between two
+    # whose quads have sides longer than `spread` targets, along its whole length, as the traced
+    # lines do; a few rounds
+    inserted = 0
+    for _ in range(4 if best is not None and spread else 0):
+        gaps = best[6]
+        new_levels = []
+        for fam in (0, 1):
+            L = best_levels[fam]
+            long = np.nonzero(gaps[fam] > spread * target)[0]
+            long = long[long + 1 < len(L)]
+            new_levels.append(np.sort(np.r_[L, 0.5 * (L[long] + L[long + 1])]))
+        if all(len(a) == len(b) for a, b in zip(new_levels, best_levels)):
+            break
+        # where the spreading family converges again, the added lines come close to their
+        # neighbours: those slivers (a side under 0.3 targets) are left out, and the round is
+        # kept only if it then covers more
+        cand = _extract(surface, par, tuple(new_levels), boundary, min_side=0.3)
+        if cand is None or cand[0] < 1.01 * best[0]:
+            break
+        inserted += sum(len(a) - len(b) for a, b in zip(new_levels, best_levels))
+        best, best_levels = cand, tuple(new_levels)
+    T["quads"] += time.perf_counter() - t0
+    return None if best is None else (best, par, inserted)
+
+
 def field_mesh(surface, target: float, *, tol: Tolerance = DEFAULT_TOLERANCE, boundary: str = "inside",
                field: CrossField | None = None, lam: float = 0.01, polish: bool = True,
                spread: float = 1.6, **field_options) -> PrincipalMesh:
@@ -372,47 +426,40 @@ def field_mesh(surface, target: float, *, tol: Tolerance = DEFAULT_TOLERANCE, bo
         raise RemeshError(f"target must be a positive length, got {target!r}", parameter="target")
     import time
     t0 = time.perf_counter()
-    cf = field if field is not None else principal_cross_field(surface, target, tol=tol, **field_options)
-    g = cf.grid
-    T = {"field": time.perf_counter() - t0}
-    t0 = time.perf_counter()
-    par = field_parametrization(cf, target, lam=lam)
-    T["parametrisation"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    if field is not None:
+        fields = [field]
+    elif field_options.get("outline_weight", "auto") == "auto":
+        # the outline term at each weight; of the fields with the fewest singularities in the
+        # region, the one whose lattice covers most (a field bent along a long curved outline
+        # can fold the map where a straighter one would not)
+        from .crossfield import OUTLINE_WEIGHTS, parameter_grid
+        opts = {k: v for k, v in field_options.items() if k != "outline_weight"}
+        grid = opts.pop("grid", None) or parameter_grid(surface, opts.pop("cell", None) or target / 3.0,
+                                                       opts.pop("margin", None) or 1.5 * target)
+        fields = [principal_cross_field(surface, target, tol=tol, grid=grid, outline_weight=w, **opts)
+                  for w in OUTLINE_WEIGHTS]
+        inner = [_inner_singularities(f) for f in fields]
+        fields = [f for f, k in zip(fields, inner) if k == min(inner)]
+        if len({round(float(np.abs(f.angle - fields[0].angle).max()), 6) for f in fields}) == 1:
+            fields = fields[:1]         # the outline changes nothing (the surface is anisotropic there)
+    else:
+        fields = [principal_cross_field(surface, target, tol=tol, **field_options)]
+    T = {"field": time.perf_counter() - t0, "parametrisation": 0.0, "quads": 0.0}
     best = None
-    for off in ((0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)):
-        levels = (_levels(par.U, off[0]), _levels(par.V, off[1]))
-        cand = _extract(surface, par, levels, boundary)
-        if cand is not None and (best is None or cand[0] > best[0]):
-            best, best_levels = cand, levels
-    # where a family spreads (lines leaving an umbilic like spokes), a line is added between two
-    # whose quads have sides longer than `spread` targets, along its whole length, as the traced
-    # lines do; a few rounds
-    inserted = 0
-    for _ in range(4 if best is not None and spread else 0):
-        gaps = best[6]
-        new_levels = []
-        for fam in (0, 1):
-            L = best_levels[fam]
-            long = np.nonzero(gaps[fam] > spread * target)[0]
-            long = long[long + 1 < len(L)]
-            new_levels.append(np.sort(np.r_[L, 0.5 * (L[long] + L[long + 1])]))
-            inserted += len(long)
-        if all(len(a) == len(b) for a, b in zip(new_levels, best_levels)):
-            break
-        # where the spreading family converges again, the added lines come close to their
-        # neighbours: those slivers (a side under 0.3 targets) are left out, and the round is
-        # kept only if it then covers more
-        cand = _extract(surface, par, tuple(new_levels), boundary, min_side=0.3)
-        if cand is None or cand[0] < 1.01 * best[0]:
-            break
-        best, best_levels = cand, tuple(new_levels)
+    for f in fields:
+        cand = _lattice_mesh(surface, f, target, lam, boundary, spread, T)
+        if cand is not None and (best is None or cand[0][0] > best[0][0]):
+            best, cf = cand, f
+    if best is not None:
+        best, par, inserted = best
+    else:
+        cf = fields[0]
+    g = cf.grid
     if best is None:
         raise RemeshError(f"surface {surface.name!r}: the cross-field parametrisation at target {target:.4g} makes no "
                           f"quad inside the region (size {surface.scale:.4g}); choose a smaller target",
                           parameter="target")
     _, uv, faces, cells, dirs_f, keys, _, _ = best
-    T["quads"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     polished = None
     if polish:

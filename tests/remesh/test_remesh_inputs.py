@@ -69,16 +69,21 @@ def _enneper_bspline(n=20, alpha=np.radians(25)):
     return BSplineSurface(sv.c, su.t, sv.t, 3, 3, name="enneper B-spline")
 
 
-def test_bspline_face_converges_quadratically():
+@pytest.mark.parametrize("method", ["trace", "field"])
+def test_bspline_face_converges_quadratically(method):
     s = _enneper_bspline()
-    d1 = remesh(s, target=0.06)
-    d2 = remesh(s, target=0.03)
+    d1 = remesh(s, target=0.06, method=method)
+    d2 = remesh(s, target=0.03, method=method)
     for r in (d1, d2):
         assert r.report()["singular_patches"] == 0
         assert r.deviation.max_relative <= 0.005
-    # corners before circularizing: the chords' turn, kappa_g h / 2 -- linear in h
-    assert d2.principal.max_corner_error_deg < 1.0
-    assert np.log2(d1.deviation.max / d2.deviation.max) >= 1.9
+    # corners before circularizing: the chords' turn, kappa_g h / 2 -- linear in h (the cross
+    # field's lattice does not even out its spacing: the issue's 2 deg); the cross field's
+    # lattice meets the outline anew at each density, so its largest deviation converges a
+    # little less cleanly (measured order 1.81; its mean, below, as the traced lines')
+    assert d2.principal.max_corner_error_deg < (1.0 if method == "trace" else 2.0)
+    assert np.log2(d1.deviation.max / d2.deviation.max) >= (1.9 if method == "trace" else 1.75)
+    assert np.log2(d1.deviation.mean / d2.deviation.mean) >= 1.9
 
 
 def test_bspline_face_from_a_step_file(tmp_path):
