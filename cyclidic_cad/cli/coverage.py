@@ -192,28 +192,11 @@ def _stops(r, n: int = 90) -> dict:
     surf = r.surface
     umb = np.asarray(pm.umbilics, dtype=float).reshape(-1, 2)
     out = {"umbilics": surf.points(umb[:, 0], umb[:, 1]).tolist() if len(umb) else [], "edge": float(pm.target)}
-    (u0, u1), (v0, v1) = surf.domain
-    du, dv = (u1 - u0) / n, (v1 - v0) / n
-    uc, vc = np.meshgrid(u0 + du * (np.arange(n) + 0.5), v0 + dv * (np.arange(n) + 0.5), indexing="ij")
-    uc, vc = uc.ravel(), vc.ravel()
-    ins = surf.inside(uc, vc)
-    p = np.stack([uc[ins], vc[ins]], -1)
+    from ..remesh.mesher import coverage_samples
     faces = np.asarray(pm.mesh.faces)
+    p, d, w, covered = coverage_samples(surf, np.asarray(pm.uv), faces, n)
     if not len(p) or not len(faces):
         return out
-    d = surf.derivatives(p[:, 0], p[:, 1])
-    w = np.linalg.norm(np.cross(d[:, 1], d[:, 2]), axis=1)
-    quads = np.asarray(pm.uv)[faces]
-    centre = quads.mean(axis=1)
-    _, near = cKDTree(centre).query(p, k=min(8, len(faces)))
-    near = near.reshape(len(p), -1)
-    covered = np.zeros(len(p), dtype=bool)
-    for j in range(near.shape[1]):
-        a = quads[near[:, j]]
-        e = np.roll(a, -1, axis=1) - a
-        q = p[:, None, :] - a
-        cr = e[..., 0] * q[..., 1] - e[..., 1] * q[..., 0]
-        covered |= np.all(cr >= 0, axis=1) | np.all(cr <= 0, axis=1)
     b = np.asarray(surf.boundary(), dtype=float)
     seg = np.concatenate([np.linspace(b[k], b[(k + 1) % len(b)], 24, endpoint=False) for k in range(len(b))])
     B = surf.points(seg[:, 0], seg[:, 1])

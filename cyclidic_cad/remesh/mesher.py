@@ -304,10 +304,10 @@ def principal_mesh(surface, target: float | None = None, counts=None, *, tol: To
                           "boundary": boundary, "overhang": overhang})
 
 
-def _coverage(surface, uv, faces, areas, n: int = 150):
-    """``(covered, overhang)``: the share of the region's area (midpoint rule on ``n x n``
-    parameter cells, weighted by ``|x_u x x_v|``) that lies in a face's parameter quad, and the
-    share of the faces' area ``areas: (m,)`` whose parameter centre is outside the region."""
+def coverage_samples(surface, uv, faces, n: int = 150):
+    """The region's midpoint sample on ``n x n`` parameter cells and which of its points lie in a
+    face's parameter quad: ``(points (k, 2), derivatives (k, 6, 3), weights (k,) = |x_u x x_v|,
+    covered (k,) bool)`` (``faces: (m, 4)`` into ``uv: (n, 2)``)."""
     from scipy.spatial import cKDTree
     (u0, u1), (v0, v1) = surface.domain
     du, dv = (u1 - u0) / n, (v1 - v0) / n
@@ -315,21 +315,34 @@ def _coverage(surface, uv, faces, areas, n: int = 150):
     uc, vc = uc.ravel(), vc.ravel()
     ins = surface.inside(uc, vc)
     p = np.stack([uc[ins], vc[ins]], -1)
-    if not len(p) or not len(faces):
-        return 0.0, 0.0
+    if not len(p):
+        return p, np.zeros((0, 6, 3)), np.zeros(0), np.zeros(0, dtype=bool)
     d = surface.derivatives(p[:, 0], p[:, 1])
     w = np.linalg.norm(np.cross(d[:, 1], d[:, 2]), axis=1)
+    covered = np.zeros(len(p), dtype=bool)
+    if not len(faces):
+        return p, d, w, covered
     quads = uv[faces]                                          # (m, 4, 2)
     centre = quads.mean(axis=1)
     _, near = cKDTree(centre).query(p, k=min(8, len(faces)))
     near = near.reshape(len(p), -1)
-    covered = np.zeros(len(p), dtype=bool)
     for j in range(near.shape[1]):
         a = quads[near[:, j]]
         e = np.roll(a, -1, axis=1) - a
         r = p[:, None, :] - a
         cr = e[..., 0] * r[..., 1] - e[..., 1] * r[..., 0]
         covered |= np.all(cr >= 0, axis=1) | np.all(cr <= 0, axis=1)
+    return p, d, w, covered
+
+
+def _coverage(surface, uv, faces, areas, n: int = 150):
+    """``(covered, overhang)``: the share of the region's area (midpoint rule on ``n x n``
+    parameter cells, weighted by ``|x_u x x_v|``) that lies in a face's parameter quad, and the
+    share of the faces' area ``areas: (m,)`` whose parameter centre is outside the region."""
+    p, _, w, covered = coverage_samples(surface, uv, faces, n)
+    if not len(p) or not len(faces):
+        return 0.0, 0.0
+    centre = uv[faces].mean(axis=1)
     out = ~surface.inside(centre[:, 0], centre[:, 1])
     return float(w[covered].sum() / w.sum()), float(areas[out].sum() / max(areas.sum(), 1e-300))
 

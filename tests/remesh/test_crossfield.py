@@ -19,6 +19,7 @@ from cyclidic_cad.remesh.fieldmesh import field_mesh, field_parametrization
 from cyclidic_cad.remesh.surface import points_in_polygon
 
 from . import surfaces as S
+from .test_principal_remesh import _true_directions
 
 
 def _paraboloid():
@@ -36,22 +37,11 @@ def test_torus_field_follows_meridians_and_parallels():
     cf = principal_cross_field(FunctionSurface(f, dom), target=0.1)
     g = cf.grid
     # closed-form directions at every node (d/da, d/db of the torus's own parameters)
-    t = _true_torus(g.uv)
+    t = _true_directions("torus", g.uv)
     d = cf.directions()
     c = np.abs(np.einsum("kdi,ki->kd", t, d)).max(axis=1)
     assert np.degrees(np.arccos(np.minimum(c, 1))).max() < 1.0
     assert len(cf.singularities) == 0
-
-
-def _true_torus(uv):
-    g, centre, alpha, _, _ = S.CASES["torus"]
-    _, ab = S.rotated(g, alpha, centre)
-    a, b = ab(uv[:, 0], uv[:, 1])
-    h = 1e-6
-    da = (g(a + h, b) - g(a - h, b)) / (2 * h)
-    db = (g(a, b + h) - g(a, b - h)) / (2 * h)
-    dd = np.stack([da, db], 1)
-    return dd / np.linalg.norm(dd, axis=2, keepdims=True)
 
 
 def test_singularities_sit_at_the_umbilics_of_an_elliptic_paraboloid():
