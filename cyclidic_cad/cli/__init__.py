@@ -176,8 +176,8 @@ def _remesh_args(p):
     p.add_argument("--lines", choices=("auto", "field", "trace"), default="auto",
                    help="remeshing: how the quads are laid: field (the principal cross field over the whole input, "
                    "through umbilics), trace (curvature lines traced from two central lines; they stop at umbilics), "
-                   "auto (the field, and the traced lines where they cover as much or the field covers little; "
-                   "default)")
+                   "auto (the field; the traced lines too where it fails or has no singularity, kept where they "
+                   "cover as much; default)")
 
 
 def _openings_args(p):

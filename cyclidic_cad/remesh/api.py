@@ -7,9 +7,8 @@
 2. *principal mesh*: the quads of the principal cross field's parametrisation, over the whole
    region (:func:`cyclidic_cad.remesh.fieldmesh.field_mesh`), or curvature lines traced and
    crossed (:func:`principal_mesh`); by default the first, and the second too where the first
-   covers less than :data:`COVERED` of the region or has no singularity, whichever covers more
-   (the traced lines where they cover within :data:`EXACT_MARGIN` of a singularity-free field's:
-   they are exact) (:func:`principal_quads`);
+   fails or has no singularity, whichever covers more (the traced lines where they cover within
+   :data:`EXACT_MARGIN` of a singularity-free field's: they are exact) (:func:`principal_quads`);
 3. *circularize*: every quad moved onto a circle with the vertices held near their places on the
    surface (a principal mesh is circular up to its discretisation, so the moves are small); a
    result with folded quads is never accepted;
@@ -210,18 +209,19 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
         raise RemeshError(f"method must be one of {', '.join(METHODS)}, got {method!r}", parameter="method")
     if method != "auto" or target is None:
         return _remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T)
-    # auto: the cross field first; the traced lines too where it fails or covers less than
-    # COVERED, and whichever net covers more -- and where the field has no singularity in the
-    # region, the traced lines whenever they cover nearly as much (EXACT_MARGIN): they lie on the
-    # curvature lines to the integrator's precision, the polished lattice to about 1e-8 of the size
+    # auto: the cross field first; the traced lines too where it fails or has no singularity in
+    # the region, and whichever net covers more -- there the traced lines whenever they cover
+    # nearly as much (EXACT_MARGIN): they lie on the curvature lines to the integrator's
+    # precision, the polished lattice to about 1e-8 of the size
     tried, errors = [], []
     for m in ("field", "trace"):
         try:
             tried.append(_remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, m, dict(T)))
         except RemeshError as exc:
             errors.append((m, exc))
-        if m == "field" and tried and tried[-1].principal.coverage >= COVERED and \
-                tried[-1].principal.notes.get("singularities"):
+        # where the field has singularities, traced lines stop at them (a strip around a central
+        # line, which can take minutes to find): they are tried only where the field failed
+        if m == "field" and tried and tried[-1].principal.notes.get("singularities"):
             break
     if not tried:
         raise errors[0][1]
@@ -238,8 +238,6 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
     return best
 
 
-#: The coverage at which ``method="auto"`` takes the cross field's net without trying the traced lines.
-COVERED = 0.9
 #: ``method="auto"`` on a surface whose field has no singularity: the traced lines' net is kept when it
 #: covers at most this much less of the region than the cross field's.
 EXACT_MARGIN = 0.03
