@@ -96,8 +96,8 @@ def _centre(surface, scale_k, tol, probe_step, n=33, candidates: int = 9):
     ok = p.anisotropy >= 4 * tol.umbilic * scale_k
     if not ok.any():
         raise RemeshError(f"surface {surface.name!r} is umbilic everywhere (a sphere or plane piece): every direction "
-                          "is principal, so it has no curvature-line net to follow; mesh it with "
-                          "cyclidic_cad.primitives.sphere or any circular mesh instead", parameter="surface")
+                          "is principal, so it has no curvature-line net to trace; the principal cross field meshes it "
+                          "along its outline (remesh(..., method='field'), --lines field or auto)", parameter="surface")
     c = np.array([u.mean(), v.mean()])
     d = np.hypot(u - c[0], v - c[1])
     d[~ok] = np.inf
@@ -270,8 +270,8 @@ def principal_mesh(surface, target: float | None = None, counts=None, *, tol: To
                 f"surface {surface.name!r}: its curvature lines do not make a grid ({int(valid.sum())} crossings, no "
                 f"quad; {n_umb} lines stop at umbilics, the longest runs {longest:.1f} times the surface's size): the "
                 "surface is close to umbilic (nearly spherical or flat) over much of its region, where principal "
-                "directions wander; such a surface has no regular principal net: model it with a circular mesh "
-                "(cyclidic_cad.primitives) or split it into regions away from its umbilics", parameter="surface")
+                "directions wander and traced lines make no regular net: the principal cross field meshes across "
+                "its umbilics (remesh(..., method='field'), --lines field or auto)", parameter="surface")
         raise RemeshError(f"surface {surface.name!r}: the curvature lines traced at target {min(spacing):.4g} make no "
                           f"quad inside the region (size {diag:.4g}); choose a smaller target", parameter="target")
     p, q = valid.shape
