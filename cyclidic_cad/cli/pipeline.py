@@ -188,17 +188,23 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
             res = spec.mesh.circularity_residuals()
             if ropt.mode == "always" or not np.all(res <= tol.circularity):
                 off, diag = (True, None) if ropt.mode == "always" else _off_principal(spec.mesh, tol)
-                if diag is not None and len(diag.irregular):
+                if diag is not None and len(diag.irregular) and ropt.mode == "never":
                     # before any long step: no circularization repairs topology
                     from ..errors import MeshError
                     from ..net import irregular_message
                     raise MeshError(irregular_message(diag.irregular, diag.irregular_valence)
                                     + ": a cyclidic net needs valence 4 inside; use --openings auto (openings "
-                                    "around irregular vertices, cyclidic_cad.openings) or remesh the surface",
-                                    vertex=int(diag.irregular[0]))
+                                    "around irregular vertices, cyclidic_cad.openings) or let build remesh it "
+                                    "(--remesh auto)", vertex=int(diag.irregular[0]))
+                if diag is not None and len(diag.irregular):
+                    # the remeshed net's quads are laid along the surface's curvature lines, whatever the
+                    # input's own topology (issue 23: a plain build remeshes it)
+                    from ..net import irregular_message
+                    off = True
+                    diag.reason = irregular_message(diag.irregular, diag.irregular_valence)
                 if ropt.mode != "never" and off:
                     from ..remesh import PolygonMesh
-                    why = "--remesh always" if diag is None else (
+                    why = "--remesh always" if diag is None else getattr(diag, "reason", None) or (
                         f"its polylines run {diag.median_deviation_deg:.1f} deg (median) off the principal curvature "
                         "directions")
                     src2 = _remeshed_source(PolygonMesh.from_quadmesh(spec.mesh), source, kind, base, ropt, tol, why,

@@ -160,3 +160,18 @@ def test_bad_openings_exit_2(dome_obj, value, where):
 def test_openings_on_a_template_exit_2(tmp_path):
     status, _, se = run("build", "marignane_hangar", "--openings", "auto", "--out", tmp_path / "o")
     assert status == 2 and "--openings applies to quad meshes" in se
+
+
+def test_a_plain_build_remeshes_irregular_vertices_instead_of_refusing(dome_obj, tmp_path):
+    """Without --openings a quad mesh with irregular vertices is remeshed along the surface's
+    curvature lines (its own topology does not matter to the new quads), and says why; with
+    --remesh never it is refused naming them, as before."""
+    d, path = dome_obj
+    status, so, se = run("build", path, "--out", tmp_path / "a", "--min-coverage", "0", "--panels", "none",
+                         "--format", "png", "--no-step-check")
+    assert status == 0, se
+    rem = report(tmp_path / "a", "dome")["remeshed"]
+    assert "irregular" in rem["reason"] and "valence 3" in rem["reason"]
+    assert rem["method"] == "cross field" and rem["faces"] > 20
+    status, so, se = run("build", path, "--out", tmp_path / "b", "--remesh", "never")
+    assert status == 2 and "irregular" in se and "--openings auto" in se
