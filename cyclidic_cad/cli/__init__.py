@@ -260,14 +260,6 @@ def _message(exc: CyclidicInputError, source: str | None) -> str:
     return f"{PROG}: error: {prefix}{msg}"
 
 
-def coverage_phrase(c: dict) -> str:
-    """``"covers 81.2 % of the input's area (face 0 of 30)"`` from the report's ``coverage``."""
-    from .coverage import _pct
-    face = c.get("face")
-    where = f" (face {face['index']} of {face['faces']})" if face else ""
-    return f"covers {_pct(c['fraction'])} of the input's area{where}"
-
-
 def _fmt(x):
     return "nan" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
 
@@ -309,7 +301,7 @@ def cmd_build(args, out):
             raise CyclidicInputError(f"--view must be AZ,EL in degrees (-90 <= EL <= 90), got {args.view!r}",
                                      parameter="view") from None
         view = {"azimuth": az, "elevation": el}
-    from .coverage import min_coverage_value
+    from .coverage import min_coverage_value, report_phrase
     opts = BuildOptions(out=args.out, min_coverage=min_coverage_value(args.min_coverage), png_size=(w, h), view=view, name=args.name, unit=args.unit, panels=parse_panels(args.panels),
                         beams=args.beams, members=args.members, nodes=args.nodes, fair=args.fair,
                         formats=parse_formats(args.format), panel_thickness=args.panel_thickness,
@@ -335,7 +327,7 @@ def cmd_build(args, out):
     if not args.quiet:
         out.write(f"{rep['name']}: {rep['patches']} patches, {rep['crease_edges']} crease edges, "
                   f"{rep['panels']} panels, {rep['beams']} beams, {rep['members']} members; "
-                  f"{coverage_phrase(rep['coverage'])}\n")
+                  f"{report_phrase(rep['coverage'])}\n")
         out.write(f"  circularity {_fmt(rep['max_circularity_error'])}, G1 {_fmt(rep['max_g1_error_rad'])} rad, "
                   f"panel planarity {_fmt(rep['max_panel_planarity'])}, node torsion "
                   f"{_fmt(rep['max_node_torsion_rad'])} rad, step_valid {rep.get('step_valid')}\n")

@@ -31,7 +31,7 @@ import numpy as np
 from ..errors import CyclidicInputError
 
 __all__ = ["Coverage", "CoverageError", "DEFAULT_MIN_COVERAGE", "measure", "check", "underlay", "net_area",
-           "quad_areas", "min_coverage_value"]
+           "quad_areas", "min_coverage_value", "report_phrase"]
 
 #: below this share of the input's area a build is refused unless ``--min-coverage`` says otherwise
 DEFAULT_MIN_COVERAGE = 0.9
@@ -76,8 +76,7 @@ class Coverage:
 
     def phrase(self) -> str:
         """``"covers 81.2 % of the input's area (face 0 of 30)"``."""
-        f = f" (face {self.face['index']} of {self.face['faces']})" if self.face is not None else ""
-        return f"covers {_pct(self.fraction)} of the input's area{f}"
+        return report_phrase(self.as_dict())
 
 
 def _pct(x: float) -> str:
@@ -210,6 +209,13 @@ def _stops(r, n: int = 90) -> dict:
     else:
         out["uncovered_near_outline"] = out["uncovered_inside"] = 0.0
     return out
+
+
+def report_phrase(c: dict) -> str:
+    """``"covers 81.2 % of the input's area (face 0 of 30)"`` from a report's ``coverage`` entry."""
+    face = c.get("face")
+    where = f" (face {face['index']} of {face['faces']})" if face else ""
+    return f"covers {_pct(c['fraction'])} of the input's area{where}"
 
 
 # ---------------------------------------------------------------------- refusing

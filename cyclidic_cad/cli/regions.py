@@ -189,8 +189,8 @@ def _regions_coverage(res) -> dict:
 
 
 def _coverage_phrase(c):
-    from . import coverage_phrase
-    return coverage_phrase(c)
+    from .coverage import report_phrase
+    return report_phrase(c)
 
 
 def _surface_only(args, out, src, res, dt, t0, unit, why, net=None):
