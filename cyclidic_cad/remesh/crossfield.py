@@ -71,6 +71,8 @@ class ParameterGrid:
         Nodes of the full grid along u and v (node ``(i, j)`` of the full grid is ``ij[k]``).
     ij: (n, 2) int
         Grid position of every node.
+    derivatives: (n, 6, 3) float
+        ``x, x_u, x_v, x_uu, x_uv, x_vv`` at every node.
     """
 
     uv: np.ndarray

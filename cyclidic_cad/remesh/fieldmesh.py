@@ -18,9 +18,12 @@ lines ``h`` apart but lets their spacing vary, as the spacing of curvature lines
 curvature-line net is orthogonal but not conformal): the parametrisation follows the field
 instead of spacing its lines evenly.  Both are sparse linear least-squares problems.
 
-The field must have no singularity in the region (a disk without irregular vertices): the
-field's directions are then *combed* into two consistent families.  Singularities outside the
-region (in the margin the field is computed on) are cut off before combing.
+The field's directions are *combed* into two consistent families on the grid cut open along a
+shortest path of edges from every singularity to the boundary; ``U`` and ``V`` jump across the
+cuts, and no quad crosses one, so the mesh has no irregular vertex and its net is carried by one
+frame (the quads along the cuts are left out: ``notes["cuts"]``).  Each map is scaled so that its
+lines are ``h`` apart at the median, lines are added where a family spreads (as the traced lines
+are), and :func:`polish_lines` then moves the vertices onto the curvature lines.
 
 A hyperbolic paraboloid's curvature lines are not its rulings; the mesh follows them and
 covers the whole square up to the staircase of its outline:
