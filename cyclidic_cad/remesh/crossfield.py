@@ -296,8 +296,11 @@ def principal_cross_field(surface, target: float, *, tol: Tolerance = DEFAULT_TO
             break
     _, ow, z, phi, idx_t, sing = best
     cent = grid.uv[grid.triangles[sing]].mean(axis=1) if len(sing) else np.zeros((0, 2))
+    # how much the outline term can pull anywhere: 0 where the surface is anisotropic all along it
+    pull = float(((1.0 - a[bnd[0]]) ** 2).max()) if bnd is not None and len(bnd[0]) else 0.0
     return CrossField(grid, phi, theta, a, np.abs(z), cent, idx_t[sing], sing,
-                      {"kappa": kappa, "length": L, "nodes": n, "triangles": len(grid.triangles), "outline_weight": ow})
+                      {"kappa": kappa, "length": L, "nodes": n, "triangles": len(grid.triangles), "outline_weight": ow,
+                       "outline_pull": pull})
 
 
 def _solve_hermitian(n, diag, i, j, off, rhs):

@@ -439,12 +439,12 @@ def field_mesh(surface, target: float, *, tol: Tolerance = DEFAULT_TOLERANCE, bo
         opts = {k: v for k, v in field_options.items() if k != "outline_weight"}
         grid = opts.pop("grid", None) or parameter_grid(surface, opts.pop("cell", None) or target / 3.0,
                                                        opts.pop("margin", None) or 1.5 * target)
-        fields = [principal_cross_field(surface, target, tol=tol, grid=grid, outline_weight=w, **opts)
-                  for w in OUTLINE_WEIGHTS]
+        fields = [principal_cross_field(surface, target, tol=tol, grid=grid, outline_weight=OUTLINE_WEIGHTS[0], **opts)]
+        if fields[0].notes["outline_pull"] > 1e-3:      # else the outline changes nothing (anisotropic all along)
+            fields += [principal_cross_field(surface, target, tol=tol, grid=grid, outline_weight=w, **opts)
+                       for w in OUTLINE_WEIGHTS[1:]]
         inner = [_inner_singularities(f) for f in fields]
         fields = [f for f, k in zip(fields, inner) if k == min(inner)]
-        if len({round(float(np.abs(f.angle - fields[0].angle).max()), 6) for f in fields}) == 1:
-            fields = fields[:1]         # the outline changes nothing (the surface is anisotropic there)
     else:
         fields = [principal_cross_field(surface, target, tol=tol, **field_options)]
     T = {"field": time.perf_counter() - t0, "parametrisation": 0.0, "quads": 0.0}
