@@ -7,8 +7,9 @@
 2. *principal mesh*: the quads of the principal cross field's parametrisation, over the whole
    region (:func:`cyclidic_cad.remesh.fieldmesh.field_mesh`), or curvature lines traced and
    crossed (:func:`principal_mesh`); by default the first, and the second too where the first
-   fails or has no singularity, whichever covers more (the traced lines where they cover within
-   :data:`EXACT_MARGIN` of a singularity-free field's: they are exact) (:func:`principal_quads`);
+   fails, or has no singularity and covers less than :data:`COVERED`, whichever covers more (the
+   traced lines where they cover within :data:`EXACT_MARGIN` of a singularity-free field's: they
+   are exact) (:func:`principal_quads`);
 3. *circularize*: every quad moved onto a circle with the vertices held near their places on the
    surface (a principal mesh is circular up to its discretisation, so the moves are small); a
    result with folded quads is never accepted;
@@ -220,8 +221,10 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
         except RemeshError as exc:
             errors.append((m, exc))
         # where the field has singularities, traced lines stop at them (a strip around a central
-        # line, which can take minutes to find): they are tried only where the field failed
-        if m == "field" and tried and tried[-1].principal.notes.get("singularities"):
+        # line, which can take minutes to find): they are tried only where the field failed, or
+        # found none and covers less than COVERED
+        if m == "field" and tried and (tried[-1].principal.notes.get("singularities") or
+                                       tried[-1].principal.coverage >= COVERED):
             break
     if not tried:
         raise errors[0][1]
@@ -241,6 +244,8 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
 #: ``method="auto"`` on a surface whose field has no singularity: the traced lines' net is kept when it
 #: covers at most this much less of the region than the cross field's.
 EXACT_MARGIN = 0.03
+#: ... and they are not tried where the cross field's net covers at least this much.
+COVERED = 0.9
 
 
 def _remesh(surface, fitted, target, counts, tol, closeness, samples, boundary, method, T) -> RemeshResult:
