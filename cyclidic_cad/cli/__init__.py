@@ -170,9 +170,14 @@ def _remesh_args(p):
     p.add_argument("--target", type=float, default=None, metavar="L",
                    help="edge length for remeshing, in the input's units (default: the input's mean edge length)")
     p.add_argument("--face", default="0", help="which face of a CAD file: index or name (default: 0)")
-    p.add_argument("--boundary", choices=("inside", "cover"), default="inside",
-                   help="remeshing: quads inside the input's outline, or covering it (overhanging by up to one "
-                   "quad) (default: inside)")
+    p.add_argument("--outline", choices=("input", "none"), default=None,
+                   help="remeshing: input (the net covers the whole input and is trimmed exactly at its outline: "
+                   "the patches it crosses keep their exact surfaces, cut by it; default), none (whole quads only, "
+                   "as --boundary lays them)")
+    p.add_argument("--boundary", choices=("inside", "cover"), default=None,
+                   help="remeshing with --outline none: quads inside the input's outline (a staircase of whole "
+                   "quads), or covering it (overhanging by up to one quad) (default: inside; --boundary alone means "
+                   "--outline none)")
     p.add_argument("--lines", choices=("auto", "field", "trace"), default="auto",
                    help="remeshing: how the quads are laid: field (the principal cross field over the whole input, "
                    "through umbilics), trace (curvature lines traced from two central lines; they stop at umbilics), "
@@ -221,8 +226,14 @@ def _remesh_options(args):
     if t is not None and not (math.isfinite(t) and t > 0):
         raise CyclidicInputError(f"--target must be a positive length, got {t}", parameter="target")
     face = int(args.face) if str(args.face).lstrip("-").isdigit() else args.face
-    return RemeshOptions(getattr(args, "remesh", "auto"), t, face, getattr(args, "boundary", "inside"),
-                         getattr(args, "lines", "auto"))
+    boundary, outline = getattr(args, "boundary", None), getattr(args, "outline", None)
+    if outline == "input" and boundary == "inside":
+        raise CyclidicInputError("--boundary inside keeps whole quads inside the outline, --outline input trims the net "
+                                 "at it: give one of them", parameter="boundary")
+    if outline is None:
+        outline = "none" if boundary is not None else "input"
+    return RemeshOptions(getattr(args, "remesh", "auto"), t, face, boundary or "inside",
+                         getattr(args, "lines", "auto"), outline)
 
 
 def _remesh_summary(rep) -> str:
@@ -518,7 +529,7 @@ def cmd_remesh(args, out):
     if not os.path.exists(args.input):
         raise CyclidicInputError(f"{args.input}: no such file", parameter="IN")
     opts = _remesh_options(args)
-    src = load(args.input, remesh=RemeshOptions("always", opts.target, opts.face, opts.boundary, opts.lines))
+    src = load(args.input, remesh=RemeshOptions("always", opts.target, opts.face, opts.boundary, opts.lines, "none"))
     r = src.remesh
     rep = src.notes["remeshed"]
     out.write(f"{args.input}: {'CAD face' if os.path.splitext(args.input)[1].lower() in CAD_EXTENSIONS else 'mesh'} "

@@ -56,6 +56,7 @@ class Source:
     input_mesh: object = None      # the quad mesh as read, before circularizing or opening it (its area)
     cad_faces: list | None = None  # a CAD file: every face's area (cyclidic_cad.occ.areas.FileFace)
     cad_face: int | None = None    # ... and the index of the face remeshed
+    outline: object = None         # cyclidic_cad.outline.Outline: the net is trimmed at it (issue 24)
 
 
 class SourceError(CyclidicInputError):
@@ -76,13 +77,17 @@ class RemeshOptions:
     units (default: the input mesh's mean edge length, or 1/20 of a CAD face's size).
     ``face``: which face of a CAD file (index or name).  ``lines``: the remeshing method
     (``"auto"``, ``"field"``, ``"trace"``: :func:`cyclidic_cad.remesh.remesh`).  ``boundary``: ``"inside"`` (quads
-    inside the input's outline) or ``"cover"`` (quads covering it, overhanging by up to one)."""
+    inside the input's outline) or ``"cover"`` (quads covering it, overhanging by up to one).
+    ``outline``: ``"input"`` (the net covers the input's region and is trimmed exactly at its
+    outline: :mod:`cyclidic_cad.occ.trim`; ``boundary`` is then ``"cover"``) or ``"none"``
+    (the quads as ``boundary`` lays them, untrimmed)."""
 
     mode: str = "auto"
     target: float | None = None
     face: object = 0
     boundary: str = "inside"
     lines: str = "auto"
+    outline: str = "input"
 
 
 def _off_principal(mesh, tol):
@@ -99,13 +104,34 @@ def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", t
     from ..remesh import remesh
     target = opts.target if opts.target is not None else default_target
     t1 = time.perf_counter()
+    if opts.outline not in ("input", "none"):
+        raise CyclidicInputError(f"--outline must be input or none, got {opts.outline!r}", parameter="outline")
+    trim = opts.outline == "input"
+    refused = None
     with status(f"remeshing along curvature lines (target edge {target:.4g})"):
-        r = remesh(surface_or_mesh, target=target, tol=tol, boundary=opts.boundary, method=opts.lines)
+        try:
+            r = remesh(surface_or_mesh, target=target, tol=tol, boundary="cover" if trim else opts.boundary,
+                       method=opts.lines)
+        except CyclidicInputError as exc:
+            if not trim:
+                raise
+            # the quads that overhang the outline could not be made into a net: the quads inside it
+            refused, trim = str(exc), False
+            try:
+                r = remesh(surface_or_mesh, target=target, tol=tol, boundary="inside", method=opts.lines)
+            except CyclidicInputError:
+                raise exc from None
     spec = NetSpec(r.mesh, r.net.frame, [], "m", name)
     src = Source(spec, kind, path)
     src.remesh = r
+    if trim:
+        from ..outline import Outline
+        src.outline = Outline.of_surface(r.surface)
     rep = r.report()
     rep["reason"] = reason
+    rep["outline"] = "trimmed at the input's outline" if trim else "none (the quads inside the outline)"
+    if refused is not None:
+        rep["outline_refused"] = refused
     src.notes["remeshed"] = rep
     src.timings["remesh"] = time.perf_counter() - t1
     return src
@@ -661,8 +687,10 @@ def _build(src, opts, progress_stream, checker) -> dict:
             # issue 17: panels, beams and members go to STEP from their descriptions; their OCCT solids are
             # built only for the formats that tessellate or copy OCCT shapes
             shapes_needed = any(f in fmts for f in ("brep", "glb", "stl"))
+            outline = src.outline if src.outline is None or factor == 1.0 else src.outline.scaled(factor)
             model, solid_check = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs,
-                                            opts.full_check, src.regions, occ_shapes=shapes_needed)
+                                            opts.full_check, src.regions, occ_shapes=shapes_needed,
+                                            outline=outline)
             if "step" in fmts:
                 from ..occ import export_step
                 manifest: dict = {}
@@ -675,7 +703,7 @@ def _build(src, opts, progress_stream, checker) -> dict:
                         json.dump(sorted(step_product_names(model)), fh)
                     with open(os.path.join(tmp, "manifest.json"), "w", encoding="utf-8") as fh:
                         json.dump(manifest, fh)
-                    checker.go(path("step"), _model_faces(model), len(net.patches),
+                    checker.go(path("step"), _model_faces(model), report.get("surface_faces", len(net.patches)),
                                os.path.join(tmp, "names.json"), full=opts.full_check,
                                manifest=None if opts.full_check else os.path.join(tmp, "manifest.json"))
                 report["step_bytes"] = os.path.getsize(path("step"))
@@ -889,13 +917,30 @@ def _staging(out_dir: str, name: str):
 
 
 def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, full_check: bool = False,
-               regions=None, occ_shapes: bool = True):
+               regions=None, occ_shapes: bool = True, outline=None):
     from ..occ import Group, Model, build_shell
     with T("shell"), status("building faces", stream):
         shell = build_shell(net)
     report["surface_valid"] = bool(shell.is_valid())
     report["crease_angles_occ_rad"] = [float(c.angle) for c in shell.crease_edges]
     groups = list(shell.groups())
+    if outline is not None and regions is None and capping is None:   # issue 24: trimmed at the outline
+        from ..occ.trim import trim_shell
+        with T("trim"), status("trimming at the outline", stream):
+            trimmed = trim_shell(shell, outline)
+            entry = trimmed.report()
+        report["outline"] = entry
+        report["surface_valid"] = bool(entry["valid"])
+        report["surface_faces"] = len(trimmed.faces)
+        groups = list(trimmed.groups())
+        cov = report.get("coverage")
+        if cov and cov.get("input_area"):   # what the trimmed shell covers, measured on its OCCT faces
+            inside = entry["area"] - entry["overhang_area"]
+            cov["untrimmed_fraction"] = cov["fraction"]
+            cov["fraction"] = inside / cov["input_area"]
+            cov["covered_area"] = inside
+            cov["overhang"] = entry["overhang_area"] / max(entry["area"], 1e-300)
+            cov["source"] = "trimmed shell (OCCT areas)"
     if regions is not None:  # issue 11 item 5: the surface as groups per region and the seams
         from ..occ.regions import regions_groups
         with T("shell"):

@@ -162,12 +162,14 @@ def _unwrap(s):
 
 
 def as_model(obj, name: str | None = None) -> Model:
-    """A :class:`Model` from a Model, a :class:`NetShape` (its groups), a list of Groups, a dict
+    """A :class:`Model` from a Model, a :class:`NetShape` or a
+    :class:`~cyclidic_cad.occ.trim.TrimmedShape` (its groups), a list of Groups, a dict
     ``{group name: shape or shapes}`` or a single shape (one group ``shape``)."""
     from .shells import NetShape
     if isinstance(obj, Model):
         return obj if name is None else Model(name, obj.groups)
-    if isinstance(obj, NetShape):
+    from .trim import TrimmedShape
+    if isinstance(obj, (NetShape, TrimmedShape)):
         return Model(name or "cyclidic net", obj.groups())
     if isinstance(obj, dict):
         return Model(name or "cyclidic_cad model", [v if isinstance(v, Group) else Group(k, v) for k, v in obj.items()])

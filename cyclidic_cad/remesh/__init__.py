@@ -10,7 +10,7 @@ Pure numpy/scipy (it runs inside FreeCAD's Python); readers of CAD files live in
 >>> r.report()["singular_patches"], r.deviation.max_relative < 0.005
 (0, True)
 """
-from .surface import BSplineSurface, FunctionSurface, Surface, SurfaceError
+from .surface import BSplineSurface, ExtendedSurface, FunctionSurface, Surface, SurfaceError
 from .mesher import PrincipalMesh, RemeshError, principal_mesh
 from .deviation import Deviation, deviation
 from .frame import fit_frame
@@ -20,6 +20,6 @@ from .readers import read_mesh
 from .fit import FitError, FittedSurface, fit_surface
 from .distance import point_mesh_distance
 
-__all__ = ["Surface", "FunctionSurface", "BSplineSurface", "SurfaceError", "PrincipalMesh", "RemeshError",
+__all__ = ["Surface", "FunctionSurface", "BSplineSurface", "ExtendedSurface", "SurfaceError", "PrincipalMesh", "RemeshError",
            "principal_mesh", "Deviation", "deviation", "fit_frame", "RemeshResult", "as_surface", "remesh", "PolygonMesh",
            "read_mesh", "fit_surface", "FittedSurface", "FitError", "point_mesh_distance"]

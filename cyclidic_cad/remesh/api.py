@@ -41,7 +41,7 @@ from .deviation import Deviation, deviation
 from .frame import fit_frame, target_corner_frames
 from ..analysis.quads import corner_angles
 from .mesher import PrincipalMesh, RemeshError, principal_mesh
-from .surface import Surface
+from .surface import ExtendedSurface, Surface
 
 __all__ = ["RemeshResult", "remesh", "as_surface", "principal_quads", "METHODS"]
 
@@ -206,6 +206,9 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
     t0 = time.perf_counter()
     surface, fitted = as_surface(source, tol=tol)
     T["fit"] = time.perf_counter() - t0
+    if boundary == "cover" and target is not None and not isinstance(surface, ExtendedSurface):
+        # the quads overhanging the outline lie on the surface continued beyond it
+        surface = surface.extended(COVER_MARGIN * target)
     if method not in METHODS:
         raise RemeshError(f"method must be one of {', '.join(METHODS)}, got {method!r}", parameter="method")
     if method != "auto" or target is None:
@@ -241,6 +244,8 @@ def remesh(source, target: float | None = None, counts=None, *, tol: Tolerance =
     return best
 
 
+#: ``boundary="cover"``: the surface is continued this many targets beyond its rectangle.
+COVER_MARGIN = 2.0
 #: ``method="auto"`` on a surface whose field has no singularity: the traced lines' net is kept when it
 #: covers at most this much less of the region than the cross field's.
 EXACT_MARGIN = 0.03

@@ -149,7 +149,9 @@ def deviation(net, surface, uv, reference=None, samples: int = 4) -> Deviation:
     vertices before circularization).  ``reference``: an optional ``(vertices (p, 3), triangles
     (t, 3), parameters (p, 2))`` mesh that *is* the input (a fitted surface's original mesh, its
     vertices' parameters on the fitted surface): distances are then measured to it instead of to
-    ``surface``, and from those of its vertices that lie in the net's parameter cells."""
+    ``surface``, and from those of its vertices that lie in the net's parameter cells.  Where
+    the net overhangs the region (``boundary="cover"``, to be trimmed at the outline), only its
+    samples inside the region count."""
     ps = net.patches
     faces = net.mesh.faces
     m = len(faces)
@@ -175,9 +177,14 @@ def deviation(net, surface, uv, reference=None, samples: int = 4) -> Deviation:
     else:
         x = _covered_points(reference[0], reference[2], uv, faces)
         d2, f2 = project_to_patches(ps, x) if len(x) else (np.zeros(0), np.zeros(0, dtype=np.int64))
-    face_max = d1.reshape(m, -1).max(axis=1)
+    # a net that overhangs the outline (to be trimmed by it) is measured inside it
+    b = bil.reshape(-1, 2)
+    inside = surface.inside(b[:, 0], b[:, 1])
+    if not inside.any():
+        inside[:] = True
+    face_max = np.where(inside, d1, 0.0).reshape(m, -1).max(axis=1)
     np.maximum.at(face_max, f2, d2)
-    return Deviation(d1, d2, face_max, float(surface.scale))
+    return Deviation(d1[inside], d2, face_max, float(surface.scale))
 
 
 def _covered_points(points, puv, uv, faces):

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import CyclidicInputError
 
-__all__ = ["Surface", "FunctionSurface", "BSplineSurface", "SurfaceError", "points_in_polygon"]
+__all__ = ["Surface", "FunctionSurface", "BSplineSurface", "ExtendedSurface", "SurfaceError", "points_in_polygon"]
 
 
 class SurfaceError(CyclidicInputError):
@@ -117,6 +117,26 @@ class Surface:
         (u0, u1), (v0, v1) = self.domain
         return np.array([[u0, v0], [u1, v0], [u1, v1], [u0, v1]])
 
+    def continued(self, u, v) -> np.ndarray:
+        """``(k, 6, 3)``: as :meth:`derivatives`, also outside the parameter rectangle, where the
+        surface is continued by its second-order Taylor polynomial at the nearest rectangle point
+        (``C2`` across the rectangle's sides).  Subclasses continue it by their own formula."""
+        u = np.atleast_1d(np.asarray(u, dtype=float))
+        v = np.atleast_1d(np.asarray(v, dtype=float))
+        (u0, u1), (v0, v1) = self.domain
+        cu, cv = np.clip(u, u0, u1), np.clip(v, v0, v1)
+        d = self.derivatives(cu, cv)
+        a, b = (u - cu)[:, None], (v - cv)[:, None]
+        x, xu, xv, xuu, xuv, xvv = (d[:, i] for i in range(6))
+        return np.stack([x + a * xu + b * xv + 0.5 * (a * a * xuu + 2 * a * b * xuv + b * b * xvv),
+                         xu + a * xuu + b * xuv, xv + a * xuv + b * xvv, xuu, xuv, xvv], axis=1)
+
+    def extended(self, margin: float) -> "ExtendedSurface":
+        """This surface continued ``margin`` (a length in space) beyond its parameter rectangle on
+        every side, its region unchanged (:class:`ExtendedSurface`): where quads may overhang
+        the outline, to be trimmed by it."""
+        return ExtendedSurface(self, margin)
+
     def sample(self, n: int = 64):
         """A regular ``n x n`` parameter grid over the domain: ``(u (n, n), v (n, n), inside (n, n))``."""
         (u0, u1), (v0, v1) = self.domain
@@ -192,6 +212,15 @@ class FunctionSurface(Surface):
             raise SurfaceError(f"surface {self.name!r} is not finite at (u, v) = "
                                f"({u.ravel()[k]:.6g}, {v.ravel()[k]:.6g})", parameter="function")
         return out
+
+    def continued(self, u, v) -> np.ndarray:
+        """The callable itself outside the rectangle where it is finite there, else the Taylor
+        continuation of :meth:`Surface.continued`."""
+        try:
+            with np.errstate(all="ignore"):
+                return self.derivatives(u, v)
+        except (SurfaceError, ArithmeticError, ValueError):
+            return Surface.continued(self, u, v)
 
     def derivatives(self, u, v) -> np.ndarray:
         u = np.atleast_1d(np.asarray(u, dtype=float))
@@ -333,10 +362,17 @@ class BSplineSurface(Surface):
         return cls.from_knots_mults(nurbs.points, nurbs.u_knots, nurbs.u_mults, nurbs.v_knots, nurbs.v_mults,
                                     nurbs.u_degree, nurbs.v_degree, nurbs.weights, **kw)
 
+    def continued(self, u, v) -> np.ndarray:
+        """Outside the knot range: the end spans' polynomials (or rational functions) continued."""
+        return self._evaluate(np.atleast_1d(np.asarray(u, dtype=float)), np.atleast_1d(np.asarray(v, dtype=float)))
+
     def derivatives(self, u, v) -> np.ndarray:
         (u0, u1), (v0, v1) = self.domain
         u = np.clip(np.atleast_1d(np.asarray(u, dtype=float)), u0, u1)
         v = np.clip(np.atleast_1d(np.asarray(v, dtype=float)), v0, v1)
+        return self._evaluate(u, v)
+
+    def _evaluate(self, u, v) -> np.ndarray:
         H = self._homogeneous
         pu, pv = self.u_degree, self.v_degree
         su, Nu = basis_functions(self.u_knots, pu, u)
@@ -357,3 +393,41 @@ class BSplineSurface(Surface):
         xvv = (Avv[:, :3] - 2 * wv * xv - wvv * x) / w
         xuv = (Auv[:, :3] - wu * xv - wv * xu - wuv * x) / w
         return np.stack([x, xu, xv, xuu, xuv, xvv], axis=1)
+
+
+class ExtendedSurface(Surface):
+    """``base`` on its parameter rectangle grown by ``margin`` (a length in space; in each
+    parameter by ``margin`` over the median speed ``|x_u|`` or ``|x_v|``), evaluated there by
+    :meth:`Surface.continued`; its region (``inside``, ``outline``, ``area``) is ``base``'s.
+
+    >>> import numpy as np
+    >>> s = FunctionSurface(lambda u, v: np.stack([u, v, 0 * u], -1), ((0, 1), (0, 1)))
+    >>> e = s.extended(0.5)
+    >>> np.round(e.domain, 9).tolist(), bool(e.inside(np.array([1.2]), np.array([0.5]))[0])
+    ([[-0.5, 1.5], [-0.5, 1.5]], False)
+    """
+
+    def __init__(self, base: Surface, margin: float):
+        if not (np.isfinite(margin) and margin >= 0):
+            raise SurfaceError(f"margin must be a length >= 0, got {margin!r}", parameter="margin")
+        su, sv, _ = base.sample(17)
+        d = base.derivatives(su.ravel(), sv.ravel())
+        speed = np.array([np.median(np.linalg.norm(d[:, 1], axis=1)), np.median(np.linalg.norm(d[:, 2], axis=1))])
+        grow = margin / np.maximum(speed, 1e-300)
+        dom = np.asarray(base.domain, dtype=float)
+        super().__init__(((dom[0, 0] - grow[0], dom[0, 1] + grow[0]), (dom[1, 0] - grow[1], dom[1, 1] + grow[1])),
+                         base.boundary(), base.name)
+        self.base = base
+        self.margin = float(margin)
+
+    def derivatives(self, u, v) -> np.ndarray:
+        (u0, u1), (v0, v1) = self.domain
+        u = np.clip(np.atleast_1d(np.asarray(u, dtype=float)), u0, u1)
+        v = np.clip(np.atleast_1d(np.asarray(v, dtype=float)), v0, v1)
+        return self.base.continued(u, v)
+
+    def continued(self, u, v) -> np.ndarray:
+        return self.base.continued(u, v)
+
+    def extended(self, margin: float) -> "ExtendedSurface":
+        return ExtendedSurface(self.base, margin)
