@@ -103,6 +103,80 @@ def _chain_loops(P, scale: float) -> list:
     return loops
 
 
+def _nearest_segments(points, loops, chunk: int = 2048):
+    """``(distance (k,), loop (k,), segment (k,), s (k,))``: the nearest point of the closed
+    polylines ``loops`` to each of ``points: (k, 3)``, on segment ``segment`` of loop ``loop`` at
+    parameter ``s`` in [0, 1]."""
+    A = np.concatenate(loops)
+    B = np.concatenate([np.roll(L, -1, axis=0) for L in loops])
+    which = np.concatenate([np.full(len(L), i) for i, L in enumerate(loops)])
+    first = np.cumsum([0] + [len(L) for L in loops])[:-1]
+    T = B - A
+    tt = np.maximum(np.einsum("ij,ij->i", T, T), 1e-300)
+    k = len(points)
+    dist, seg, par = np.empty(k), np.empty(k, np.int64), np.empty(k)
+    for i in range(0, k, chunk):
+        R = points[i:i + chunk, None, :] - A[None]
+        s = np.clip(np.einsum("pij,ij->pi", R, T) / tt, 0.0, 1.0)
+        d = np.linalg.norm(R - s[..., None] * T[None], axis=2)
+        j = np.argmin(d, axis=1)
+        r = np.arange(len(j))
+        dist[i:i + chunk], seg[i:i + chunk], par[i:i + chunk] = d[r, j], j, s[r, j]
+    loop = which[seg]
+    return dist, loop, seg - first[loop], par
+
+
+def _side_vectors(L, D):
+    """``(segment sides (k, 3), vertex sides (k, 3))``: unit ``d x t`` of every segment of the
+    closed polyline ``L`` (``D``: the curtain's directions at its points), and at every vertex
+    the normalised sum of its two segments' (the pseudo-normal: the right side at a corner)."""
+    T = np.roll(L, -1, axis=0) - L
+    Dm = D + np.roll(D, -1, axis=0)
+    w = np.cross(Dm, T)
+    w /= np.maximum(np.linalg.norm(w, axis=1, keepdims=True), 1e-300)
+    v = w + np.roll(w, 1, axis=0)
+    v /= np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)
+    return w, v
+
+
+def _loop_sides(loops, directions, inside) -> list:
+    """Per loop, ``+1`` or ``-1``: the sign making ``d x t`` point into the region, by the global
+    test ``inside`` at points a little to that side of the loop's longest segments."""
+    out = []
+    for L, D in zip(loops, directions):
+        w, _ = _side_vectors(L, D)
+        seg = np.linalg.norm(np.roll(L, -1, axis=0) - L, axis=1)
+        idx = np.argsort(seg)[-min(9, len(seg)):]
+        mid = 0.5 * (L[idx] + np.roll(L, -1, axis=0)[idx])
+        step = 0.25 * seg[idx][:, None]
+        a = inside(mid + step * w[idx])
+        b = inside(mid - step * w[idx])
+        out.append(1.0 if (a & ~b).sum() >= (b & ~a).sum() else -1.0)
+    return out
+
+
+def _curtain_side(points, loops, directions, signs, band):
+    """``(near (k,) bool, inside (k,) bool)``: which points are within ``band`` of the loops, and
+    for those whether they are on the region's side of the curtain."""
+    dist, loop, seg, s = _nearest_segments(points, loops)
+    near = dist <= band
+    inside = np.zeros(len(points), dtype=bool)
+    for i, (L, D) in enumerate(zip(loops, directions)):
+        m = near & (loop == i)
+        if not m.any():
+            continue
+        w, v = _side_vectors(L, D)
+        j, t = seg[m], s[m]
+        k = len(L)
+        side = np.where((t <= 1e-9)[:, None], v[j], np.where((t >= 1 - 1e-9)[:, None], v[(j + 1) % k], w[j]))
+        foot = L[j] + t[:, None] * (L[(j + 1) % k] - L[j])
+        d = D[j] / np.linalg.norm(D[j], axis=1, keepdims=True)
+        r = points[m] - foot
+        r = r - np.einsum("ij,ij->i", r, d)[:, None] * d
+        inside[m] = signs[i] * np.einsum("ij,ij->i", r, side) > 0
+    return near, inside
+
+
 class Outline:
     """Closed loops where a net ends, and the curtain through them.
 
@@ -150,7 +224,8 @@ class Outline:
     @classmethod
     def of_surface(cls, surface, spacing: float | None = None, corner_angle: float = CORNER_ANGLE) -> "Outline":
         """The boundary of ``surface``'s region (``surface.boundary()`` in its parameter plane)
-        on the surface, its sides sampled every ``spacing`` (a length; default 1/200 of the
+        on the surface (or, where ``surface.outline_points`` gives them, straight between those
+        points: a fitted mesh's own boundary), its sides sampled every ``spacing`` (a length; default 1/200 of the
         surface's size), the curtain along the surface normals.  A region cut open along seams
         (a mesh with holes) gives its outer loop and one loop per hole.  Points are inside when
         their foot point on ``surface`` (continued beyond its rectangle) is in the region."""
@@ -159,6 +234,9 @@ class Outline:
         spacing = float(spacing) if spacing else scale / 200.0
         base = getattr(surface, "base", surface)
         P = base.continued(poly[:, 0], poly[:, 1])[:, 0]
+        given = getattr(surface, "outline_points", None)
+        if given is not None and len(given) == len(poly):
+            P = np.asarray(given, dtype=float)
         loops = _chain_loops(P, scale)
         pts, dirs = [], []
         k = len(poly)
@@ -167,15 +245,32 @@ class Outline:
             uv, nxt = poly[loop], poly[ends]
             seg = np.linalg.norm(P[ends] - P[loop], axis=1)
             n = np.maximum(1, np.ceil(seg / spacing).astype(int))
-            s = np.concatenate([a + (b - a) * (np.arange(m) / m)[:, None] for a, b, m in zip(uv, nxt, n)])
+            w = np.concatenate([np.arange(m) / m for m in n])[:, None]
+            i = np.repeat(np.arange(len(loop)), n)
+            s = uv[i] + (nxt[i] - uv[i]) * w
             d = base.continued(s[:, 0], s[:, 1])
             nrm = np.cross(d[:, 1], d[:, 2])
-            pts.append(d[:, 0])
+            # the sides are straight between the outline's points in space (a mesh's boundary
+            # edges), or the surface's curves between its parameter points
+            pts.append(P[loop][i] + (P[ends][i] - P[loop][i]) * w if given is not None else d[:, 0])
             dirs.append(nrm)
         region = surface.inside
         grid = None
+        sides = []
 
         def inside(points):
+            nonlocal grid
+            points = np.asarray(points, dtype=float).reshape(-1, 3)
+            out = by_foot_point(points)
+            # within half a band of the loops, the side of the curtain (which runs through the loops'
+            # points, where a fit's outline may pass a little off them) decides
+            if not sides:
+                sides.extend(_loop_sides(pts, dirs, by_foot_point))
+            near, side = _curtain_side(points, pts, dirs, sides, band)
+            out[near] = side[near]
+            return out
+
+        def by_foot_point(points):
             nonlocal grid
             from scipy.spatial import cKDTree
             from .remesh.deviation import project_to_surface
@@ -189,6 +284,7 @@ class Outline:
             uv, _ = project_to_surface(ext, points, grid[1][idx], iterations=20)
             return region(uv[:, 0], uv[:, 1])
 
+        band = 4.0 * spacing
         return cls(pts, dirs, "surface", inside, corner_angle, name=f"outline of {surface.name}")
 
     @classmethod

@@ -465,7 +465,7 @@ UNDERLAY_BEHIND = 0.01
 
 
 def render_model(net, path=None, *, layout=None, beams=True, members=True, creases=True, samples: int | None = None,
-                 size=(960, 640), underlay=None, **view):
+                 size=(960, 640), underlay=None, clip=None, **view):
     """Picture of a cyclidic net: the surface (coloured as panels when ``layout``, a
     :class:`~cyclidic_cad.fabrication.PanelLayout`, is given, with the panel edges drawn as the
     beams), the patch boundary arcs (curved members) and the creases in red.  ``underlay``:
@@ -476,9 +476,17 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
     are hidden where the surface covers them; ``samples``: the least number of facets per patch
     side (default: 6, fewer on nets of more than 1,700 patches, down to 2 from 15,000, so that
     there are about 60,000 cells).  Writes a PNG to ``path`` (atomically) if given;
-    returns the ``PIL.Image``."""
+    returns the ``PIL.Image``.  ``clip``: ``inside(points (k, 3)) -> (k,) bool`` (an outline's
+    :meth:`~cyclidic_cad.outline.Outline.inside`): only the cells and lines inside are drawn (a
+    net trimmed at its outline)."""
     sc = Scene()
     ps = net.patches
+
+    def keep(items):
+        """``items: (k, m, 3)`` (cells, segments) whose centroids are inside ``clip``."""
+        if clip is None or not len(items):
+            return items
+        return items[np.asarray(clip(items.mean(axis=1)), dtype=bool)]
     # in front of the grey input the net is blue even without panels (the surface's grey would not show)
     front = COLOURS["panel"] if layout is not None or underlay is not None else COLOURS["surface"]
     back = COLOURS["panel_back"] if layout is not None or underlay is not None else COLOURS["surface_back"]
@@ -497,13 +505,14 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
         C = np.stack([P[:, :-1, :-1], P[:, 1:, :-1], P[:, 1:, 1:], P[:, :-1, 1:]], axis=3).reshape(len(faces), -1, 4, 3)
         for f, c in zip(faces, C):
             cells[f] = c
+    cells = [keep(c) for c in cells]
     sc.add_quads(np.concatenate(cells), front, back)
     if underlay is not None:
         sc.add_quads(underlay, COLOURS["input"], COLOURS["input"], behind=UNDERLAY_BEHIND)
     if layout is not None and beams:
         V, E = layout.mesh.vertices, layout.mesh.edges
         inner = layout.edge_net_edge < 0
-        sc.add_segments(np.stack([V[E[inner, 0]], V[E[inner, 1]]], axis=1), COLOURS["beam"], 0.8, slack=0.1)
+        sc.add_segments(keep(np.stack([V[E[inner, 0]], V[E[inner, 1]]], axis=1)), COLOURS["beam"], 0.8, slack=0.1)
     mesh = net.mesh
     t = np.linspace(0.0, 1.0, 2 * samples + 5)  # 16 chords per arc with 6 samples
     ef, es = mesh.edge_faces, mesh.edge_sides
@@ -514,10 +523,10 @@ def render_model(net, path=None, *, layout=None, beams=True, members=True, creas
     crease = net.crease_of_edge >= 0
     if members:
         segs = np.stack([P[~crease, :-1], P[~crease, 1:]], axis=2).reshape(-1, 2, 3)
-        sc.add_segments(segs, COLOURS["member"], 1.6, slack=0.05)
+        sc.add_segments(keep(segs), COLOURS["member"], 1.6, slack=0.05)
     if creases and crease.any():
         segs = np.stack([P[crease, :-1], P[crease, 1:]], axis=2).reshape(-1, 2, 3)
-        sc.add_segments(segs, COLOURS["crease"], 3.2, slack=0.05)
+        sc.add_segments(keep(segs), COLOURS["crease"], 3.2, slack=0.05)
     if underlay is not None and not view:
         view = _view_showing(np.concatenate(cells), sc.quads[1] if len(sc.quads) > 1 else None)
     img = sc.image(size=size, **view)

@@ -262,7 +262,7 @@ def check(cov: Coverage, min_coverage: float, src=None, factor: float = 1.0, uni
         boundary = (src.notes.get("remeshed", {}).get("boundary") if src is not None else None)
         trimmed = src is not None and getattr(src.remesh.surface, "outline", None) is not None
         if boundary == "inside" and trimmed and near is not None and near >= inside:
-            parts.append("--boundary cover lets the quads overhang the outline instead")
+            parts.append("--outline input (the default) covers the outline and trims the net exactly at it")
     elif cov.source == "openings":
         parts.append(f"{st.get('removed_faces', 0)} faces around the irregular vertices were removed and --caps none "
                      "leaves the openings open (--caps sphere fills them)")

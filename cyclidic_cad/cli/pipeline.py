@@ -762,8 +762,10 @@ def _build(src, opts, progress_stream, checker) -> dict:
             from ..render import render_model
             with T("png"), status("rendering", progress_stream):
                 under = _coverage.underlay(src)
+                outline = src.outline if src.outline is None or factor == 1.0 else src.outline.scaled(factor)
                 render_model(net, path("png"), layout=fab.layout if fab is not None else preview_layout,
                              underlay=None if under is None else under * factor,
+                             clip=None if outline is None else outline.inside,
                              beams=bool(fab is not None and fab.beams is not None or preview_layout is not None),
                              members=True, size=opts.png_size,
                              **(opts.view if opts.view is not None
@@ -924,6 +926,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
     report["surface_valid"] = bool(shell.is_valid())
     report["crease_angles_occ_rad"] = [float(c.angle) for c in shell.crease_edges]
     groups = list(shell.groups())
+    trimmed = None
     if outline is not None and regions is None and capping is None:   # issue 24: trimmed at the outline
         from ..occ.trim import trim_shell
         with T("trim"), status("trimming at the outline", stream):
@@ -967,8 +970,21 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
         from ..fabrication.model import COLORS
         from ..occ import solids as S
         items, described = [], []
-        for gname, obj, fn in (("panels", fab.panels, S.planar_solid), ("beams", fab.beams, S.planar_solid),
-                               ("members", fab.members, S.member_solid), ("nodes", fab.nodes, S.node_solid)):
+        parts = [("panels", fab.panels, S.planar_solid), ("beams", fab.beams, S.planar_solid),
+                 ("members", fab.members, S.member_solid), ("nodes", fab.nodes, S.node_solid)]
+        cut_groups = []
+        if trimmed is not None:   # issue 24: parts inside kept, parts across the outline cut by it, the rest dropped
+            with T("trim"), status("cutting the parts at the outline", stream):
+                parts, cut_groups, entry = _trim_parts(parts, trimmed)
+            report["outline"]["parts"] = entry
+            # the STEP check counts as surface every shape with a B-spline face: the cut parts' cuts lie
+            # on the curtain's B-spline surfaces
+            report["surface_faces"] += sum(_count_faces(x) for _, shapes, _ in cut_groups for x in shapes
+                                           if _has_bspline_face(x))
+            for key in ("panels", "beams", "members", "nodes"):
+                if key in entry:
+                    report[key] = entry[key]["whole"] + entry[key]["cut"]
+        for gname, obj, fn in parts:
             if obj is not None and len(obj):
                 if not occ_shapes:
                     described.append((gname, obj))   # written from the description, checked in the STEP re-read
@@ -995,7 +1011,10 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
                     bar.advance()
                 groups.append(Group(gname, shapes, color=COLORS[gname], names=list(obj.names),
                                     description=obj))
-        order = {g: k for k, g in enumerate(("panels", "beams", "members", "nodes"))}
+        for gname, shapes, names in cut_groups:
+            groups.append(Group(f"{gname}_cut", shapes, color=COLORS[gname], names=names))
+        order = {g: k for k, g in enumerate(("panels", "panels_cut", "beams", "beams_cut", "members", "members_cut",
+                                             "nodes"))}
         groups[n_surface:] = sorted(groups[n_surface:], key=lambda g: order[g.name])
         if pending is None:  # one job (or little to check): the solids just built, here
             with T("solid_check"):
@@ -1014,6 +1033,54 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
         solid_check_done.kill = pending.kill
         return Model(name, groups), solid_check_done
     return Model(name, groups), None
+
+
+def _has_bspline_face(shape) -> bool:
+    from OCP.BRep import BRep_Tool
+    from OCP.GeomAdaptor import GeomAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_BSplineSurface
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+    ex = TopExp_Explorer(shape, TopAbs_FACE)
+    while ex.More():
+        if GeomAdaptor_Surface(BRep_Tool.Surface_s(TopoDS.Face_s(ex.Current()))).GetType() == GeomAbs_BSplineSurface:
+            return True
+        ex.Next()
+    return False
+
+
+def _trim_parts(parts, trimmed):
+    """``(parts, cut_groups, entry)``: each ``(name, obj, fn)`` of ``parts`` with ``obj`` reduced
+    to the parts wholly inside ``trimmed.outline``; ``cut_groups``: ``(name, shapes, names)`` of
+    the parts it crosses, cut at it in OCCT; ``entry``: counts per group for the report."""
+    from ..fabrication.trim import classify_parts
+    from ..occ.trim import cut_solids
+    out, cut_groups, entry = [], [], {}
+    h = trimmed.depth
+    for gname, obj, fn in parts:
+        if obj is None or not len(obj):
+            out.append((gname, obj, fn))
+            continue
+        c = classify_parts(obj, trimmed.outline)
+        shapes = [fn(obj, int(i)) for i in c.crossing]
+        reach = 0.0
+        if len(c.crossing):
+            from ..fabrication.trim import part_points
+            P = part_points(obj.subset(c.crossing))
+            reach = float(np.linalg.norm(np.ptp(P, axis=1), axis=1).max())
+        cut = cut_solids(shapes, trimmed.outline, depth=max(h, reach), spacing=SPACING_FRACTION * h) if shapes else []
+        kept = [(s, obj.names[int(i)]) for s, i in zip(cut, c.crossing) if s is not None]
+        if kept:
+            cut_groups.append((gname, [s for s, _ in kept], [n for _, n in kept]))
+        entry[gname] = {"whole": int(len(c.inside)), "cut": len(kept),
+                        "removed": int(len(c.outside) + len(c.crossing) - len(kept))}
+        out.append((gname, obj.subset(c.inside), fn))
+    return out, cut_groups, entry
+
+
+#: the parts' curtain interpolates the outline's points this fraction of a net edge apart
+SPACING_FRACTION = 0.25
 
 
 class _StepCheck:

@@ -433,6 +433,14 @@ class MemberSet:
     def __len__(self) -> int:
         return len(self.names)
 
+    def subset(self, idx) -> "MemberSet":
+        """The members ``idx: (j,) int``, in that order."""
+        idx = np.asarray(idx, dtype=np.int64)
+        data = {k: np.asarray(v)[idx] for k, v in (self.data or {}).items()}
+        return MemberSet([self.names[i] for i in idx], self.profile[idx], self.axis_point[idx], self.axis_dir[idx],
+                         self.angle[idx], self.extrusion[idx], [self.surfaces[i] for i in idx], data,
+                         None if self.centre_line is None else self.centre_line[idx], self.eps)
+
 
 def _classify_segment(p, q, C, A, eps):
     """Surface swept by segment ``p -> q`` (coplanar with the axis ``(C, A)``) rotating about it."""
@@ -611,3 +619,9 @@ class NodeSet:
 
     def __len__(self) -> int:
         return len(self.names)
+
+    def subset(self, idx) -> "NodeSet":
+        """The nodes ``idx: (j,) int``, in that order."""
+        idx = np.asarray(idx, dtype=np.int64)
+        h = self.height if np.ndim(self.height) == 0 else np.asarray(self.height)[idx]
+        return NodeSet([self.names[i] for i in idx], self.base[idx], self.axis[idx], self.radius, h)

@@ -271,6 +271,10 @@ TURN = 0.03
 SEGMENT = 6.0
 
 
+#: ... and for cutting parts, this many
+PART_SEGMENT = 0.75
+
+
 def _distance_to_loops(points, outline: Outline, chunk: int = 2048) -> np.ndarray:
     """``(k,)``: distance of ``points: (k, 3)`` from the outline's loops (polylines; in ``xy``
     for a prism)."""
@@ -395,4 +399,81 @@ def trim_shell(netshape, outline: Outline, depth: float | None = None) -> Trimme
     out._overhang = float(sum(a_all[i] - a_in[i] for ids in by_face.values() for i in ids))
     out._border = border
     out._section = _shape_map(sp.SectionEdges())
+    return out
+
+
+def cut_solids(shapes, outline: Outline, depth: float, spacing: float) -> list:
+    """``list[TopoDS_Shape | None]``: each of ``shapes`` (solids the outline crosses) cut by the
+    outline's curtain (``depth``: half its width, at least the parts' reach from the net), the
+    pieces inside kept (one solid, or a compound of the pieces inside; None when none is).
+    All are split by one splitter run (one argument: they are not cut by each other)."""
+    from OCP.BRepGProp import BRepGProp as _G
+    from OCP.TopAbs import TopAbs_SOLID
+    if not len(shapes):
+        return []
+    cut_by = outline
+    if outline.kind == "prism":
+        B0 = BRep_Builder()
+        comp0 = TopoDS_Compound()
+        B0.MakeCompound(comp0)
+        for s_ in shapes:
+            B0.Add(comp0, s_)
+        from OCP.Bnd import Bnd_Box
+        from OCP.BRepBndLib import BRepBndLib
+        box = Bnd_Box()
+        BRepBndLib.Add_s(comp0, box)
+        _, _, z0, _, _, z1 = box.Get()
+        cut_by = outline.at_height(0.5 * (z0 + z1))
+        depth = max(depth, 0.5 * (z1 - z0) + spacing)
+    curtain = curtain_faces(cut_by, depth, tol=1e-6 * outline.scale, segment=PART_SEGMENT * spacing / SPACING,
+                            spacing=spacing)
+    B = BRep_Builder()
+    arg, tool = TopoDS_Compound(), TopoDS_Compound()
+    B.MakeCompound(arg)
+    B.MakeCompound(tool)
+    for s_ in shapes:
+        B.Add(arg, s_)
+    for f in curtain:
+        B.Add(tool, f)
+    sp = BRepAlgoAPI_Splitter()
+    args, tools = TopTools_ListOfShape(), TopTools_ListOfShape()
+    args.Append(arg)
+    tools.Append(tool)
+    sp.SetArguments(args)
+    sp.SetTools(tools)
+    sp.SetRunParallel(False)
+    sp.SetUseOBB(True)
+    sp.Build()
+    if not sp.IsDone():
+        raise OutlineError("OCCT could not cut the parts by the outline's curtain", parameter="outline")
+    pieces, owner, cents = [], [], []
+    for k, s_ in enumerate(shapes):
+        for x in _pieces(sp, s_):
+            ex = TopExp_Explorer(x, TopAbs_SOLID)
+            while ex.More():
+                g = GProp_GProps()
+                _G.VolumeProperties_s(ex.Current(), g)
+                if g.Mass() > 0:
+                    c = g.CentreOfMass()
+                    pieces.append(ex.Current())
+                    owner.append(k)
+                    cents.append([c.X(), c.Y(), c.Z()])
+                ex.Next()
+    inside = outline.inside(np.array(cents)) if cents else np.zeros(0, bool)
+    kept = [[] for _ in shapes]
+    for piece, k, ok in zip(pieces, owner, inside):
+        if ok:
+            kept[k].append(piece)
+    out = []
+    for ks in kept:
+        if not ks:
+            out.append(None)
+        elif len(ks) == 1:
+            out.append(ks[0])
+        else:
+            comp = TopoDS_Compound()
+            B.MakeCompound(comp)
+            for k_ in ks:
+                B.Add(comp, k_)
+            out.append(comp)
     return out

@@ -505,6 +505,8 @@ def fit_surface(mesh: PolygonMesh, *, smoothing="auto", resolution=None,
     poles = C.reshape(nu, nv, 3)
     outline = uv[loop]
     surf = BSplineSurface(poles, tu, tv, deg, deg, outline=outline, name=mesh.name)
+    # the designer's outline is the mesh's boundary itself, not its image on the fit
+    surf.outline_points = mesh.vertices[loop].copy()
     sc = mesh.scale
     err = FitError(float(r.max()), float(np.sqrt(np.mean(r * r))), float(r.max() / sc),
                    float(np.sqrt(np.mean(r * r)) / sc))

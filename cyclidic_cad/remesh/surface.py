@@ -75,6 +75,10 @@ class Surface:
                 raise SurfaceError("outline must be a polygon (k >= 3, 2) of finite parameter points",
                                    parameter="outline")
         self.outline = outline
+        #: ``(k, 3)``, optional: where the outline's vertices are in space, when that is not their
+        #: image on the surface (a mesh's boundary, which a fit passes near): the outline that
+        #: trims a net (:meth:`cyclidic_cad.outline.Outline.of_surface`)
+        self.outline_points = None
         self.name = name
 
     # ------------------------------------------------------------------ evaluation
@@ -417,6 +421,7 @@ class ExtendedSurface(Surface):
         dom = np.asarray(base.domain, dtype=float)
         super().__init__(((dom[0, 0] - grow[0], dom[0, 1] + grow[0]), (dom[1, 0] - grow[1], dom[1, 1] + grow[1])),
                          base.boundary(), base.name)
+        self.outline_points = getattr(base, "outline_points", None)
         self.base = base
         self.margin = float(margin)
 

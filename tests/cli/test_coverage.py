@@ -107,17 +107,18 @@ def test_a_strip_is_refused_leaving_nothing_and_built_with_min_coverage_0(tmp_pa
     length (plus the outline's staircase) it covers well under 90 %."""
     path = _grid_mesh(tmp_path / "ell.obj", lambda x, y: 2 * x * x + y * y, (-0.6, 0.6), (-0.4, 0.4))
     out = tmp_path / "o"
-    status, so, se = run("build", path, "--out", out, *FAST)
+    status, so, se = run("build", path, "--out", out, "--outline", "none", *FAST)
     assert status == 2 and so == "" and listing(out) == [] and not out.exists()
     assert len(se.strip().splitlines()) == 1, se
     assert "covers only" in se and "below --min-coverage 0.9" in se and "umbilics" in se
     assert "staircase" in se and "nothing was written" in se
     # the step it names works
+    assert "--outline input (the default) covers the outline and trims the net exactly at it" in se
     step = se.split("; ")[-1].split(" builds this net")[0]
     assert step.startswith("--min-coverage 0.")
-    status, so, se = run("build", path, "--out", tmp_path / "a", *step.split(), *FAST)
+    status, so, se = run("build", path, "--out", tmp_path / "a", "--outline", "none", *step.split(), *FAST)
     assert status == 0, se
-    status, so, se = run("build", path, "--out", out, "--min-coverage", "0", *FAST)
+    status, so, se = run("build", path, "--out", out, "--outline", "none", "--min-coverage", "0", *FAST)
     assert status == 0, se
     cov = report(out, "ell")["coverage"]
     assert cov["source"] == "remeshed" and 0.3 < cov["fraction"] < 0.9
@@ -219,3 +220,31 @@ def test_lines_chooses_how_a_mesh_is_remeshed(tmp_path):
     assert cov["field"] > cov["trace"] + 0.2
     status, _, se = run("remesh", path, "--out", tmp_path / "x.obj", "--lines", "magic")
     assert status == 2 and "--lines" in se
+
+
+def test_the_default_build_trims_the_net_at_the_outline_and_covers_what_the_staircase_left(tmp_path):
+    """The same input, built plainly: the quads cover the outline and the net is cut exactly at
+    it (issue 24): only the slits along the field's cuts stay uncovered.  The trimmed shell's
+    area is measured on its OCCT faces; nothing of it lies beyond the input's rectangle."""
+    path = _grid_mesh(tmp_path / "ell.obj", lambda x, y: 2 * x * x + y * y, (-0.6, 0.6), (-0.4, 0.4))
+    out = tmp_path / "o"
+    status, so, se = run("build", path, "--out", out, "--panels", "none", "--format", "step,brep", "--png-size",
+                         "240x160")
+    assert status == 0, se
+    rep = report(out, "ell")
+    cov, ol = rep["coverage"], rep["outline"]
+    assert cov["source"] == "trimmed shell (OCCT areas)" and cov["fraction"] >= 0.9
+    assert ol["valid"] and ol["free_inner_edges"] == 0 and ol["cut_faces"] > 0 and ol["overhang_area"] == 0.0
+    assert rep["step_valid"] is True
+    from cyclidic_cad.occ import read_step
+    from OCP.BRepBndLib import BRepBndLib
+    from OCP.Bnd import Bnd_Box
+    shape = read_step(str(out / "ell.step")).groups["surface"][0][1]
+    box = Bnd_Box()
+    BRepBndLib.AddOptimal_s(shape, box, False, False)
+    x0, y0, _, x1, y1, _ = box.Get()
+    # the curtain runs along the fit's normals through the mesh's boundary: the trimmed edge is off
+    # it by the net's distance from the (coarsely triangulated) input at most
+    e = rep["remeshed"]["deviation"]["max"]
+    assert e < 0.02
+    assert x0 >= -0.6 - e and x1 <= 0.6 + e and y0 >= -0.4 - e and y1 <= 0.4 + e
