@@ -237,12 +237,21 @@ def test_the_default_build_trims_the_net_at_the_outline_and_covers_what_the_stai
     assert ol["valid"] and ol["free_inner_edges"] == 0 and ol["cut_faces"] > 0 and ol["overhang_area"] == 0.0
     assert rep["step_valid"] is True
     from cyclidic_cad.occ import read_step
-    from OCP.BRepBndLib import BRepBndLib
-    from OCP.Bnd import Bnd_Box
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepMesh import BRepMesh_IncrementalMesh
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopLoc import TopLoc_Location
+    from OCP.TopoDS import TopoDS
     shape = read_step(str(out / "ell.step")).groups["surface"][0][1]
-    box = Bnd_Box()
-    BRepBndLib.AddOptimal_s(shape, box, False, False)
-    x0, y0, _, x1, y1, _ = box.Get()
+    BRepMesh_IncrementalMesh(shape, 0.002, False, 0.3, True)
+    P, ex = [], TopExp_Explorer(shape, TopAbs_FACE)
+    while ex.More():   # the faces' triangulations: points of the trimmed faces, to 2 mm
+        loc = TopLoc_Location()
+        tri = BRep_Tool.Triangulation_s(TopoDS.Face_s(ex.Current()), loc)
+        P += [[p.X(), p.Y()] for p in (tri.Node(i).Transformed(loc.Transformation()) for i in range(1, tri.NbNodes() + 1))]
+        ex.Next()
+    (x0, y0), (x1, y1) = np.min(P, axis=0), np.max(P, axis=0)
     # the curtain runs along the fit's normals through the mesh's boundary: the trimmed edge is off
     # it by the net's distance from the (coarsely triangulated) input at most
     e = rep["remeshed"]["deviation"]["max"]
