@@ -31,7 +31,10 @@ import numpy as np
 
 from .errors import CyclidicInputError
 
-__all__ = ["Outline", "OutlineError", "CORNER_ANGLE"]
+__all__ = ["Outline", "OutlineError", "CORNER_ANGLE", "read_outline", "OUTLINE_EXTENSIONS"]
+
+#: files :func:`read_outline` reads
+OUTLINE_EXTENSIONS = (".json", ".dxf")
 
 #: A loop turning by more than this (radians) at a vertex has a corner there.
 CORNER_ANGLE = np.radians(30.0)
@@ -50,16 +53,24 @@ def _points_in_loops(p, loops) -> np.ndarray:
     return out
 
 
+#: a side longer than this share of its loop's length is a straight side of a polygon (both its
+#: ends are corners), not a chord of a sampled curve
+STRAIGHT_SIDE = 0.04
+
+
 def _corners(points, normals, closed: bool, angle: float) -> np.ndarray:
     """``(c,) int``: vertices of the polyline ``points: (k, 3)`` where it turns by more than
-    ``angle`` in the tangent plane of ``normals: (k, 3)``."""
+    ``angle`` in the tangent plane of ``normals: (k, 3)``, or that end a straight side
+    (:data:`STRAIGHT_SIDE`)."""
     k = len(points)
     nxt = np.roll(points, -1, axis=0) - points
     prv = points - np.roll(points, 1, axis=0)
     for d in (nxt, prv):
         d -= np.einsum("ij,ij->i", d, normals)[:, None] * normals
     a = np.arctan2(np.linalg.norm(np.cross(prv, nxt), axis=1), np.einsum("ij,ij->i", prv, nxt))
-    c = np.nonzero(a > angle)[0]
+    side = np.linalg.norm(np.roll(points, -1, axis=0) - points, axis=1)
+    long_ = side > STRAIGHT_SIDE * side.sum()
+    c = np.nonzero((a > angle) | long_ | np.roll(long_, 1))[0]
     if not closed:
         c = np.union1d(c[(c > 0) & (c < k - 1)], [0, k - 1])
     return c.astype(np.int64)
@@ -384,3 +395,85 @@ class Outline:
 
     def __repr__(self) -> str:
         return f"Outline({self.name!r}, {self.kind}, loops={len(self.loops)}, length={self.length:.6g})"
+
+
+def _footprint_json(path) -> list:
+    import json
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = json.load(fh)
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise OutlineError(f"{path}: not a readable JSON outline ({exc})", parameter="outline") from None
+    if isinstance(data, dict):
+        loops = [data.get("footprint")] + list(data.get("holes") or [])
+        if loops[0] is None:
+            raise OutlineError(f'{path}: a JSON outline is {{"footprint": [[x, y], ...], "holes": [...]}} or a list '
+                               "of [x, y] points", parameter="outline")
+    else:
+        loops = [data]
+    out = []
+    for i, L in enumerate(loops):
+        try:
+            A = np.asarray(L, dtype=float)
+        except (TypeError, ValueError):
+            A = np.zeros((0, 0))
+        if A.ndim != 2 or A.shape[1] not in (2, 3) or len(A) < 3 or not np.all(np.isfinite(A)):
+            raise OutlineError(f"{path}: {'the footprint' if i == 0 else f'hole {i - 1}'} must be at least three "
+                               f"finite [x, y] points", parameter="outline")
+        out.append(A[:, :2])
+    return out
+
+
+def _footprint_dxf(path, flatten: float) -> list:
+    try:
+        import ezdxf
+    except ImportError:
+        raise OutlineError("reading a DXF outline needs ezdxf: pip install 'cyclidic-cad[dxf]'",
+                           parameter="outline") from None
+    try:
+        doc = ezdxf.readfile(str(path))
+    except (OSError, ezdxf.DXFError) as exc:
+        raise OutlineError(f"{path}: not a readable DXF file ({exc})", parameter="outline") from None
+    from ezdxf import bbox
+    from ezdxf import path as dxfpath
+    if not flatten:
+        box = bbox.extents(doc.modelspace())
+        flatten = (float(max(box.size.x, box.size.y)) if box.has_data else 1.0) / 2000.0
+    loops = []
+    for e in doc.modelspace():
+        kind = e.dxftype()
+        closed = (kind in ("LWPOLYLINE", "POLYLINE") and e.is_closed) or kind in ("CIRCLE", "ELLIPSE") or \
+            (kind == "SPLINE" and e.closed)
+        if not closed:
+            continue
+        P = np.array([[v.x, v.y] for v in dxfpath.make_path(e).flattening(flatten)], dtype=float)
+        if len(P) > 1 and np.allclose(P[0], P[-1]):
+            P = P[:-1]
+        if len(P) >= 3:
+            loops.append(P)
+    if not loops:
+        raise OutlineError(f"{path}: no closed polyline, circle, ellipse or spline in the DXF modelspace",
+                           parameter="outline")
+    # the largest loop first (the footprint), the others holes or further parts (even-odd)
+    area = [abs(np.dot(L[:, 0], np.roll(L[:, 1], -1)) - np.dot(L[:, 1], np.roll(L[:, 0], -1))) for L in loops]
+    return [loops[i] for i in np.argsort(area)[::-1]]
+
+
+def read_outline(path, flatten: float | None = None) -> Outline:
+    """The footprint outline in ``path`` as a vertical prism (:meth:`Outline.prism`), in the
+    model's units: a JSON file (``{"footprint": [[x, y], ...], "holes": [[[x, y], ...], ...]}``
+    or a plain list of ``[x, y]`` points) or a DXF file (every closed LWPOLYLINE, POLYLINE,
+    CIRCLE, ELLIPSE or SPLINE of the modelspace, curves flattened to ``flatten``: default 1/2000
+    of the drawing's size; the largest loop is the footprint, loops inside it holes)."""
+    import os
+    ext = os.path.splitext(str(path))[1].lower()
+    if ext not in OUTLINE_EXTENSIONS:
+        raise OutlineError(f"{path}: an outline file is .json or .dxf", parameter="outline")
+    if not os.path.isfile(path):
+        raise OutlineError(f"{path}: no such outline file", parameter="outline")
+    if ext == ".json":
+        loops = _footprint_json(path)
+    else:
+        loops = _footprint_dxf(path, flatten)
+    return Outline.prism(*loops, name=os.path.basename(str(path)))
+

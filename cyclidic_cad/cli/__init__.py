@@ -170,10 +170,11 @@ def _remesh_args(p):
     p.add_argument("--target", type=float, default=None, metavar="L",
                    help="edge length for remeshing, in the input's units (default: the input's mean edge length)")
     p.add_argument("--face", default="0", help="which face of a CAD file: index or name (default: 0)")
-    p.add_argument("--outline", choices=("input", "none"), default=None,
-                   help="remeshing: input (the net covers the whole input and is trimmed exactly at its outline: "
-                   "the patches it crosses keep their exact surfaces, cut by it; default), none (whole quads only, "
-                   "as --boundary lays them)")
+    p.add_argument("--outline", default=None, metavar="input|none|FILE",
+                   help="where the net ends: input (a remeshed input is covered and the net trimmed exactly at its "
+                   "outline: the patches it crosses keep their exact surfaces, cut by it; default), FILE (a footprint, "
+                   ".json points or .dxf closed polylines/circles/splines in the model's units: any net is trimmed at "
+                   "its vertical prism), none (whole quads only, as --boundary lays them)")
     p.add_argument("--boundary", choices=("inside", "cover"), default=None,
                    help="remeshing with --outline none: quads inside the input's outline (a staircase of whole "
                    "quads), or covering it (overhanging by up to one quad) (default: inside; --boundary alone means "

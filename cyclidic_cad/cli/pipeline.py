@@ -104,9 +104,7 @@ def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", t
     from ..remesh import remesh
     target = opts.target if opts.target is not None else default_target
     t1 = time.perf_counter()
-    if opts.outline not in ("input", "none"):
-        raise CyclidicInputError(f"--outline must be input or none, got {opts.outline!r}", parameter="outline")
-    trim = opts.outline == "input"
+    trim = opts.outline != "none"
     refused = None
     with status(f"remeshing along curvature lines (target edge {target:.4g})"):
         try:
@@ -125,8 +123,8 @@ def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", t
     src = Source(spec, kind, path)
     src.remesh = r
     if trim:
-        from ..outline import Outline
-        src.outline = Outline.of_surface(r.surface)
+        from ..outline import Outline, read_outline
+        src.outline = Outline.of_surface(r.surface) if opts.outline == "input" else read_outline(opts.outline)
     rep = r.report()
     rep["reason"] = reason
     rep["outline"] = "trimmed at the input's outline" if trim else "none (the quads inside the outline)"
@@ -152,8 +150,23 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
     :func:`cyclidic_cad.openings.build_openings`, kept as ``Source.openings``; with
     ``shrink_openings`` (metres) the openings are then shrunk to that size
     (:func:`cyclidic_cad.openings.shrink_openings`)."""
-    overrides = dict(overrides or {})
     ropt = remesh or RemeshOptions()
+    if ropt.outline not in ("input", "none"):
+        from ..outline import OUTLINE_EXTENSIONS
+        if os.path.splitext(str(ropt.outline))[1].lower() not in OUTLINE_EXTENSIONS or not os.path.isfile(ropt.outline):
+            raise CyclidicInputError(f"--outline must be input, none or a footprint file (.json, .dxf), got "
+                                     f"{ropt.outline!r}" + ("" if os.path.isfile(str(ropt.outline)) else
+                                                           " (no such file)"), parameter="outline")
+    src = _load(source, overrides, tol, circularize, ropt, openings, caps, shrink_openings)
+    if src.outline is None and ropt.outline not in ("input", "none"):
+        # a footprint trims any net: a template's, a JSON net, a quad mesh kept as it is
+        from ..outline import read_outline
+        src.outline = read_outline(ropt.outline)
+    return src
+
+
+def _load(source, overrides, tol, circularize, ropt, openings, caps, shrink_openings) -> Source:
+    overrides = dict(overrides or {})
     if ropt.mode not in ("auto", "always", "never"):
         raise CyclidicInputError(f"--remesh must be auto, always or never, got {ropt.mode!r}", parameter="remesh")
     t0 = time.perf_counter()
@@ -937,7 +950,7 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
         report["surface_faces"] = len(trimmed.faces)
         groups = list(trimmed.groups())
         cov = report.get("coverage")
-        if cov and cov.get("input_area"):   # what the trimmed shell covers, measured on its OCCT faces
+        if cov and cov.get("input_area") and math.isfinite(cov["input_area"]):   # measured on the OCCT faces
             inside = entry["area"] - entry["overhang_area"]
             cov["untrimmed_fraction"] = cov["fraction"]
             cov["fraction"] = inside / cov["input_area"]

@@ -123,6 +123,15 @@ def curtain_faces(outline: Outline, depth: float, tol: float, segment: float | N
     return out
 
 
+def _compound(shapes):
+    B = BRep_Builder()
+    c = TopoDS_Compound()
+    B.MakeCompound(c)
+    for x in shapes:
+        B.Add(c, x)
+    return c
+
+
 def _faces(shape) -> list:
     out, ex = [], TopExp_Explorer(shape, TopAbs_FACE)
     while ex.More():
@@ -132,7 +141,9 @@ def _faces(shape) -> list:
 
 
 def _centroids(face, deflection: float):
-    """``(points (k, 3), areas (k,))``: centroids and areas of ``face``'s triangulation."""
+    """``(points (k, 3), areas (k,))``: for each triangle of ``face``'s triangulation, the face's
+    own surface at the triangle's parameter centroid (a point of the face, also in a sliver
+    thinner than the chords' sagitta), and the triangle's area."""
     BRepMesh_IncrementalMesh(face, deflection, False, 0.5, True)
     loc = TopLoc_Location()
     tri = BRep_Tool.Triangulation_s(face, loc)
@@ -142,7 +153,13 @@ def _centroids(face, deflection: float):
     P = np.array([[p.X(), p.Y(), p.Z()] for p in (tri.Node(i).Transformed(trsf) for i in range(1, tri.NbNodes() + 1))])
     T = np.array([tri.Triangle(i).Get() for i in range(1, tri.NbTriangles() + 1)], dtype=np.int64) - 1
     X = P[T]
-    return X.mean(axis=1), 0.5 * np.linalg.norm(np.cross(X[:, 1] - X[:, 0], X[:, 2] - X[:, 0]), axis=1)
+    area = 0.5 * np.linalg.norm(np.cross(X[:, 1] - X[:, 0], X[:, 2] - X[:, 0]), axis=1)
+    if not tri.HasUVNodes():
+        return X.mean(axis=1), area
+    UV = np.array([[q.X(), q.Y()] for q in (tri.UVNode(i) for i in range(1, tri.NbNodes() + 1))])[T].mean(axis=1)
+    surf = BRep_Tool.Surface_s(face)
+    on = np.array([[q.X(), q.Y(), q.Z()] for q in (surf.Value(float(u), float(v)).Transformed(trsf) for u, v in UV)])
+    return on, area
 
 
 def face_area(face) -> float:
@@ -171,6 +188,9 @@ class TrimmedShape:
         Whether the piece is bounded by the outline (False: the whole patch).
     removed: (k,) int
         Net faces wholly outside the outline.
+    creases: dict
+        ``{polyline: [TopoDS_Edge, ...]}``: the crease edges left in the shell (pieces of the
+        untrimmed ones where the outline crosses them).
     depth: float
         Half the curtain's width.
     """
@@ -236,17 +256,31 @@ class TrimmedShape:
         outline = _shape_map(self.outline_edges())
         return sum(1 for E in self.boundary_edges() if not outline.Contains(E) and not self._border.Contains(E))
 
-    def groups(self, surface_color=(0.80, 0.80, 0.78), outline_color=(0.10, 0.35, 0.80)):
-        """Named groups for :func:`cyclidic_cad.occ.export_step`: ``surface`` (the trimmed shell)
-        and ``outline`` (its outline edges, one compound)."""
+    def groups(self, surface_color=(0.80, 0.80, 0.78), outline_color=(0.10, 0.35, 0.80),
+               crease_color=(0.85, 0.15, 0.10)):
+        """Named groups for :func:`cyclidic_cad.occ.export_step`: ``surface`` (the trimmed shell),
+        ``outline`` (its outline edges, one compound) and, if creases are left, ``creases`` (the
+        pieces of each polyline inside the outline, one compound per polyline)."""
         from .export import Group
         B = BRep_Builder()
         comp = TopoDS_Compound()
         B.MakeCompound(comp)
         for E in self.outline_edges():
             B.Add(comp, E)
-        return [Group("surface", [self.shell], color=surface_color, names=["surface"]),
-                Group("outline", [comp], color=outline_color, names=[self.outline.name])]
+        out = [Group("surface", [self.shell], color=surface_color, names=["surface"]),
+               Group("outline", [comp], color=outline_color, names=[self.outline.name])]
+        polys = sorted(self.creases)
+        if polys:
+            shapes = []
+            for p in polys:
+                c = TopoDS_Compound()
+                B.MakeCompound(c)
+                for E in self.creases[p]:
+                    B.Add(c, E)
+                shapes.append(c)
+            out.append(Group("creases", shapes, color=crease_color,
+                             names=[f"crease {p} ({np.degrees(self.net.creases[p].angle):.6g} deg)" for p in polys]))
+        return out
 
 
 def _shape_map(shapes):
@@ -332,11 +366,7 @@ def trim_shell(netshape, outline: Outline, depth: float | None = None) -> Trimme
     for f in np.nonzero(crossed)[0].tolist():
         Bp.Add(part, netshape.faces[f])
     args.Append(part)
-    tool = TopoDS_Compound()
-    Bp.MakeCompound(tool)
-    for f in curtain:
-        Bp.Add(tool, f)
-    tools.Append(tool)
+    tools.Append(_compound(curtain))
     sp.SetArguments(args)
     sp.SetTools(tools)
     sp.SetRunParallel(False)
@@ -395,7 +425,17 @@ def trim_shell(netshape, outline: Outline, depth: float | None = None) -> Trimme
     ef = net.mesh.edge_faces
     border = _shape_map(x for e, Eo in enumerate(netshape.edges_by_mesh_edge) if (ef[e] < 0).any()
                         for x in _pieces(sp, Eo))
+    # the creases' edges that are left, each polyline's pieces (cut where the outline crosses it)
+    from OCP.TopTools import TopTools_IndexedMapOfShape
+    in_shell = TopTools_IndexedMapOfShape()
+    TopExp.MapShapes_s(shell, TopAbs_EDGE, in_shell)
+    creases = {}
+    for c in netshape.crease_edges:
+        for x in _pieces(sp, c.edge):
+            if in_shell.Contains(x):
+                creases.setdefault(c.polyline, []).append(TopoDS.Edge_s(x))
     out = TrimmedShape(netshape, outline, shell, kept, patch, cut, removed, depth, curtain)
+    out.creases = creases
     out._overhang = float(sum(a_all[i] - a_in[i] for ids in by_face.values() for i in ids))
     out._border = border
     out._section = _shape_map(sp.SectionEdges())
@@ -433,8 +473,7 @@ def cut_solids(shapes, outline: Outline, depth: float, spacing: float) -> list:
     B.MakeCompound(tool)
     for s_ in shapes:
         B.Add(arg, s_)
-    for f in curtain:
-        B.Add(tool, f)
+    tool = _compound(curtain)
     sp = BRepAlgoAPI_Splitter()
     args, tools = TopTools_ListOfShape(), TopTools_ListOfShape()
     args.Append(arg)

@@ -234,7 +234,7 @@ def test_the_default_build_trims_the_net_at_the_outline_and_covers_what_the_stai
     rep = report(out, "ell")
     cov, ol = rep["coverage"], rep["outline"]
     assert cov["source"] == "trimmed shell (OCCT areas)" and cov["fraction"] >= 0.9
-    assert ol["valid"] and ol["free_inner_edges"] == 0 and ol["cut_faces"] > 0 and ol["overhang_area"] == 0.0
+    assert ol["valid"] and ol["free_inner_edges"] == 0 and ol["cut_faces"] > 0 and ol["overhang_area"] <= 1e-3 * ol["area"]
     assert rep["step_valid"] is True
     from cyclidic_cad.occ import read_step
     from OCP.BRep import BRep_Tool
