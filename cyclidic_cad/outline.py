@@ -265,6 +265,17 @@ class Outline:
             # edges), or the surface's curves between its parameter points
             pts.append(P[loop][i] + (P[ends][i] - P[loop][i]) * w if given is not None else d[:, 0])
             dirs.append(nrm)
+        for H in getattr(surface, "holes", ()):   # a CAD face's inner wires
+            H = np.asarray(H, dtype=float)
+            Q = base.continued(H[:, 0], H[:, 1])[:, 0]
+            seg = np.linalg.norm(np.roll(Q, -1, axis=0) - Q, axis=1)
+            n = np.maximum(1, np.ceil(seg / spacing).astype(int))
+            w = np.concatenate([np.arange(m) / m for m in n])[:, None]
+            i = np.repeat(np.arange(len(H)), n)
+            s = H[i] + (np.roll(H, -1, axis=0)[i] - H[i]) * w
+            d = base.continued(s[:, 0], s[:, 1])
+            pts.append(d[:, 0])
+            dirs.append(np.cross(d[:, 1], d[:, 2]))
         region = surface.inside
         grid = None
         sides = []

@@ -245,8 +245,12 @@ def _remesh_summary(rep) -> str:
         sing = (f"  {rep['singularities']} singularities of the field (where a quad mesh along it needs irregular "
                 f"vertices): the net is cut open from each to the outline ({rep['cuts']} cuts, "
                 f"{rep['cut_length']:.3g} long in all)\n")
-    return (f"  remeshed along curvature lines {how} ({rep.get('reason', '')}): {rep['faces']} faces, target edge "
-            f"{rep['target_edge']:.4g}, coverage {100 * rep['coverage']:.1f} % of the input's area\n{sing}"
+    cover = "covering the outline" if rep.get("boundary") == "cover" else "inside the outline"
+    trim = ""
+    if rep.get("outline_refused"):
+        trim = f"  not trimmed at the outline: {rep['outline_refused']}\n"
+    return (f"  remeshed along curvature lines {how} ({rep.get('reason', '')}): {rep['faces']} faces {cover}, target "
+            f"edge {rep['target_edge']:.4g}, coverage {100 * rep['coverage']:.1f} % of the input's area\n{sing}{trim}"
             f"  corners {rep['max_corner_error_deg_before_circularize']:.2f} deg from 90 before circularizing; "
             f"deviation from the input max {d['max']:.3g} (input units; {100 * d['max_relative']:.3g} % of its size), mean "
             f"{d['mean']:.3g}\n")
@@ -348,6 +352,14 @@ def cmd_build(args, out):
         if rep["crease_angles_rad"]:
             out.write("  crease angles (deg): " + ", ".join(f"{math.degrees(a):.6g}" for a in rep["crease_angles_rad"])
                       + "\n")
+        ol = rep.get("outline")
+        if isinstance(ol, dict):
+            parts = ol.get("parts", {})
+            cut = ", ".join(f"{v['cut']} {k} cut" for k, v in parts.items() if v["cut"])
+            out.write(f"  trimmed at the outline ({ol['loops']} loop{'s' if ol['loops'] != 1 else ''}, "
+                      f"{ol['length']:.4g} long): {ol['faces']} faces, {ol['cut_faces']} of them cut, "
+                      f"{ol['removed_patches']} patches outside; shell valid {ol['valid']}"
+                      f"{'; ' + cut if cut else ''}\n")
         out.write(f"  wrote {', '.join(os.path.join(rep['out_dir'], f) for f in rep['files'])} "
                   f"in {rep['timings_s']['total']:.2f} s\n")
     bad = []

@@ -100,6 +100,13 @@ def _off_principal(mesh, tol):
     return off, d
 
 
+#: points per edge of a CAD face's wires: its outline, which the net is trimmed at, is the polygon
+#: through them (sagitta about (edge length x curvature) / 8 / 256^2 of the edge)
+OUTLINE_SAMPLES = 256
+#: a trimmed remesh covering less than this of the input is compared with the quads inside the outline
+COVERED = 0.9
+
+
 def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", tol, reason, default_target):
     from ..remesh import remesh
     target = opts.target if opts.target is not None else default_target
@@ -119,6 +126,17 @@ def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", t
                 r = remesh(surface_or_mesh, target=target, tol=tol, boundary="inside", method=opts.lines)
             except CyclidicInputError:
                 raise exc from None
+        if trim and r.principal.coverage < COVERED:
+            # where the quads covering the outline leave much of the input out (field cuts, quads
+            # lost to folds), the quads inside it may cover more: the net that covers more is built
+            try:
+                r2 = remesh(surface_or_mesh, target=target, tol=tol, boundary="inside", method=opts.lines)
+            except CyclidicInputError:
+                r2 = None
+            if r2 is not None and r2.principal.coverage > r.principal.coverage:
+                refused = (f"the quads covering the outline cover {100 * r.principal.coverage:.1f} % of the input, "
+                           f"those inside it {100 * r2.principal.coverage:.1f} %: the net is not trimmed")
+                r, trim = r2, False
     spec = NetSpec(r.mesh, r.net.frame, [], "m", name)
     src = Source(spec, kind, path)
     src.remesh = r
@@ -189,7 +207,7 @@ def _load(source, overrides, tol, circularize, ropt, openings, caps, shrink_open
             from ..occ.areas import face_index, file_faces
             from ..occ.surfaces import read_surface
             with status("reading the face"):
-                surf = read_surface(source, face=ropt.face, unit="m")
+                surf = read_surface(source, face=ropt.face, unit="m", samples=OUTLINE_SAMPLES)
                 faces = file_faces(source, unit="m")   # the whole file's area: what coverage is measured against
             index = face_index(faces, ropt.face)
             try:

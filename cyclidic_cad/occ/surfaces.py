@@ -547,10 +547,26 @@ def _bspline_surface(bs: Geom_BSplineSurface, outline, name) -> BSplineSurface:
         weights if rational else None, outline=outline, name=name)
 
 
-def _outer_wire_uv(face, surf, samples) -> np.ndarray:
-    """``(k, 2)``: the outer wire's p-curves on ``face`` sampled ``samples`` points per edge, in
-    wire order (3D edge points projected onto ``surf`` where an edge has no p-curve)."""
-    wire = BRepTools.OuterWire_s(face)
+def _inner_wires(face) -> list:
+    """The wires of ``face`` other than its outer wire (its holes)."""
+    from OCP.TopAbs import TopAbs_WIRE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+    outer = BRepTools.OuterWire_s(face)
+    out, ex = [], TopExp_Explorer(face, TopAbs_WIRE)
+    while ex.More():
+        w = TopoDS.Wire_s(ex.Current())
+        if not w.IsSame(outer):
+            out.append(w)
+        ex.Next()
+    return out
+
+
+def _outer_wire_uv(face, surf, samples, wire=None) -> np.ndarray:
+    """``(k, 2)``: the outer wire's (or ``wire``'s) p-curves on ``face`` sampled ``samples``
+    points per edge, in wire order (3D edge points projected onto ``surf`` where an edge has no
+    p-curve)."""
+    wire = BRepTools.OuterWire_s(face) if wire is None else wire
     ex = BRepTools_WireExplorer(wire, face)
     pts = []
     sas = None
@@ -607,10 +623,34 @@ def _convert(face, name, where, path, index, closed, samples, approx_tolerance) 
             path=path, face=index, parameter="closed")
     bs, same, surf, periods = _to_bspline(face, where, path, index, approx_tolerance)
     size = _face_size(face)
-    uv = _outer_wire_uv(face, surf, samples)
     b0, b1, c0, c1 = bs.Bounds()
     span = np.array([b1 - b0, c1 - c0])
     lo, hi = np.array([b0, c0]), np.array([b1, c1])
+    uv = _wire_on_bspline(_outer_wire_uv(face, surf, samples), bs, same, surf, periods, bounds, size, lo, hi)
+    holes = []
+    for w in _inner_wires(face):   # the face's holes, as polygons on the B-spline too (issue 24)
+        h = _wire_on_bspline(_outer_wire_uv(face, surf, samples, w), bs, same, surf, periods, bounds, size, lo, hi)
+        h = _drop_repeats(np.clip(h, [b0, c0], [b1, c1]), 1e-12 * float(span.max())) if len(h) else h
+        if len(h) >= 3:
+            holes.append(h)
+    if len(uv):
+        uv = np.clip(uv, [b0, c0], [b1, c1])
+        uv = _drop_repeats(uv, 1e-12 * float(span.max()))
+    if len(uv) < 3:
+        raise UnsupportedSurfaceError(f"{where}: its outer wire gave no parameter polygon", path=path, face=index)
+    on_box = (np.minimum.reduce([np.abs(uv[:, 0] - b0), np.abs(uv[:, 0] - b1)]) <= 1e-9 * span[0]) | \
+             (np.minimum.reduce([np.abs(uv[:, 1] - c0), np.abs(uv[:, 1] - c1)]) <= 1e-9 * span[1])
+    box = np.array([[b0, c0], [b1, c1]])
+    fills = np.all(np.abs(np.array([uv.min(axis=0), uv.max(axis=0)]) - box) <= 1e-9 * span)
+    outline = None if (np.all(on_box) and fills) else uv
+    out = _bspline_surface(bs, outline, name)
+    out.holes = holes
+    return out
+
+
+def _wire_on_bspline(uv, bs, same, surf, periods, bounds, size, lo, hi) -> np.ndarray:
+    """A wire's parameter polygon ``uv: (k, 2)`` on the face's surface, as a polygon on its
+    B-spline ``bs``."""
     if same:
         # p-curves of a periodic surface may sit a period away from the knot range
         for d, period in enumerate(periods):
@@ -635,14 +675,4 @@ def _convert(face, name, where, path, index, closed, samples, approx_tolerance) 
             out[np.abs(uv[:, d] - orig[0, d]) <= 1e-9 * ospan[d], d] = lo[d]
             out[np.abs(uv[:, d] - orig[1, d]) <= 1e-9 * ospan[d], d] = hi[d]
         uv = out
-    if len(uv):
-        uv = np.clip(uv, [b0, c0], [b1, c1])
-        uv = _drop_repeats(uv, 1e-12 * float(span.max()))
-    if len(uv) < 3:
-        raise UnsupportedSurfaceError(f"{where}: its outer wire gave no parameter polygon", path=path, face=index)
-    on_box = (np.minimum.reduce([np.abs(uv[:, 0] - b0), np.abs(uv[:, 0] - b1)]) <= 1e-9 * span[0]) | \
-             (np.minimum.reduce([np.abs(uv[:, 1] - c0), np.abs(uv[:, 1] - c1)]) <= 1e-9 * span[1])
-    box = np.array([[b0, c0], [b1, c1]])
-    fills = np.all(np.abs(np.array([uv.min(axis=0), uv.max(axis=0)]) - box) <= 1e-9 * span)
-    outline = None if (np.all(on_box) and fills) else uv
-    return _bspline_surface(bs, outline, name)
+    return uv

@@ -79,6 +79,9 @@ class Surface:
         #: image on the surface (a mesh's boundary, which a fit passes near): the outline that
         #: trims a net (:meth:`cyclidic_cad.outline.Outline.of_surface`)
         self.outline_points = None
+        #: ``list of (k, 2)``: holes of the region (a CAD face's inner wires), polygons in the
+        #: parameter plane inside the outline
+        self.holes = []
         self.name = name
 
     # ------------------------------------------------------------------ evaluation
@@ -98,13 +101,15 @@ class Surface:
 
     # ------------------------------------------------------------------ region
     def inside(self, u, v) -> np.ndarray:
-        """``(k,) bool``: inside the rectangle and the outline."""
+        """``(k,) bool``: inside the rectangle and the outline, outside the holes."""
         u = np.asarray(u, dtype=float)
         v = np.asarray(v, dtype=float)
         (u0, u1), (v0, v1) = self.domain
         ok = (u >= u0) & (u <= u1) & (v >= v0) & (v <= v1)
         if self.outline is not None:
             ok &= points_in_polygon(np.stack([u, v], -1), self.outline).reshape(u.shape)
+        for h in getattr(self, "holes", ()):
+            ok &= ~points_in_polygon(np.stack([u, v], -1), h).reshape(u.shape)
         return ok
 
     def without_outline(self) -> "Surface":
@@ -112,6 +117,7 @@ class Surface:
         import copy
         other = copy.copy(self)
         other.outline = None
+        other.holes = []
         return other
 
     def boundary(self) -> np.ndarray:
@@ -422,6 +428,7 @@ class ExtendedSurface(Surface):
         super().__init__(((dom[0, 0] - grow[0], dom[0, 1] + grow[0]), (dom[1, 0] - grow[1], dom[1, 1] + grow[1])),
                          base.boundary(), base.name)
         self.outline_points = getattr(base, "outline_points", None)
+        self.holes = list(getattr(base, "holes", ()))
         self.base = base
         self.margin = float(margin)
 

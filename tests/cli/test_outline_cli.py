@@ -1,0 +1,133 @@
+"""``cyclidic-cad build`` trims the net at the outline (issue 24), from the command line.
+
+Truths: a STEP B-spline face of the parabolic cylinder z = 0.05 x^2 cut by an elliptic prism and
+with a circular hole: its area by numerical integration of sqrt(1 + (0.1 x)^2) over the region
+(and OCCT's area of the face written); the region itself (nothing of the net outside the
+ellipse or inside the hole); a footprint file over a template's net."""
+import json
+
+import numpy as np
+import pytest
+
+from .helpers import listing, report, run
+
+pytest.importorskip("OCP")
+
+A, B, CX, CY = 5.0, 3.2, 0.3, 0.0        # the ellipse ((x - CX) / A)^2 + ((y - CY) / B)^2 <= 1
+HX, HY, HR = 1.6, 0.4, 0.9                # the hole: a circle
+
+
+def _face_step(path):
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
+    from OCP.GeomAPI import GeomAPI_PointsToBSplineSurface
+    from OCP.TColgp import TColgp_Array2OfPnt
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Elips, gp_Pnt, gp_Vec
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire
+    from cyclidic_cad.occ import export_step
+    n = 13
+    pts = TColgp_Array2OfPnt(1, n, 1, n)
+    for i, x in enumerate(np.linspace(-6, 6, n), 1):
+        for j, y in enumerate(np.linspace(-4, 4, n), 1):
+            pts.SetValue(i, j, gp_Pnt(float(x), float(y), 0.05 * float(x) ** 2))
+    surf = GeomAPI_PointsToBSplineSurface(pts, 3, 3).Surface()
+    whole = BRepBuilderAPI_MakeFace(surf, 1e-7).Face()
+    ell = gp_Elips(gp_Ax2(gp_Pnt(CX, CY, -5), gp_Dir(0, 0, 1), gp_Dir(1, 0, 0)), A, B)
+    base = BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(ell).Edge()).Wire()).Face()
+    prism = BRepPrimAPI_MakePrism(base, gp_Vec(0, 0, 10)).Shape()
+    face = BRepAlgoAPI_Common(whole, prism).Shape()
+    hole = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(HX, HY, -5), gp_Dir(0, 0, 1)), HR, 10).Shape()
+    face = BRepAlgoAPI_Cut(face, hole).Shape()
+    ex = TopExp_Explorer(face, TopAbs_FACE)
+    F = TopoDS.Face_s(ex.Current())
+    export_step(str(path), {"roof": [F]}, unit="m")
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+    g = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(F, g)
+    return g.Mass()
+
+
+def _truth(n=3000):
+    x = CX - A + 2 * A * (np.arange(n) + 0.5) / n
+    y = CY - B + 2 * B * (np.arange(n) + 0.5) / n
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    ins = (((X - CX) / A) ** 2 + ((Y - CY) / B) ** 2 <= 1) & ((X - HX) ** 2 + (Y - HY) ** 2 > HR * HR)
+    return float((np.sqrt(1 + (0.1 * X) ** 2) * (2 * A / n) * (2 * B / n))[ins].sum())
+
+
+def test_a_step_face_with_a_curved_outline_and_a_hole_is_covered_to_its_area(tmp_path):
+    path = tmp_path / "roof.step"
+    occ_area = _face_step(path)
+    truth = _truth()
+    assert occ_area == pytest.approx(truth, rel=1e-4)           # the file's face is the region
+    out = tmp_path / "o"
+    status, so, se = run("build", path, "--out", out, "--panels", "none", "--format", "step", "--target", "0.6")
+    assert status == 0, se
+    rep = report(out, "roof")
+    ol, cov = rep["outline"], rep["coverage"]
+    assert ol["loops"] == 2 and ol["valid"] and ol["free_inner_edges"] == 0
+    assert cov["source"] == "trimmed shell (OCCT areas)"
+    # covered: >= 99.5 % of the face's area; overhang <= 0.1 %
+    assert cov["covered_area"] / truth >= 0.995
+    assert ol["overhang_area"] <= 1e-3 * truth
+    assert "trimmed at the outline (2 loops" in so
+    # nothing of the written surface outside the ellipse or inside the hole (to the net's distance)
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepMesh import BRepMesh_IncrementalMesh
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopLoc import TopLoc_Location
+    from OCP.TopoDS import TopoDS
+    from cyclidic_cad.occ import read_step
+    shape = read_step(str(out / "roof.step")).groups["surface"][0][1]
+    BRepMesh_IncrementalMesh(shape, 0.01, False, 0.3, True)
+    P, ex = [], TopExp_Explorer(shape, TopAbs_FACE)
+    while ex.More():
+        loc = TopLoc_Location()
+        tri = BRep_Tool.Triangulation_s(TopoDS.Face_s(ex.Current()), loc)
+        P += [[p.X(), p.Y()] for p in (tri.Node(i).Transformed(loc.Transformation()) for i in range(1, tri.NbNodes() + 1))]
+        ex.Next()
+    P = np.array(P)
+    # up to the net's distance from the face and the outline's polygon (256 points per edge: sagitta
+    # about 2e-5 of the ellipse's semi-axis)
+    e = rep["remeshed"]["deviation"]["max"] + 2e-5 * A
+    r_ell = np.hypot((P[:, 0] - CX) / A, (P[:, 1] - CY) / B)
+    assert r_ell.max() <= 1 + 2 * e / B
+    assert np.hypot(P[:, 0] - HX, P[:, 1] - HY).min() >= HR - 2 * e
+
+
+def test_a_footprint_file_trims_a_template_net_and_its_parts(tmp_path):
+    fp = tmp_path / "fp.json"
+    fp.write_text(json.dumps({"footprint": [[-40, 6], [40, 6], [46, 30], [40, 54], [-40, 54], [-46, 30]],
+                              "holes": [[[-5, 25], [5, 25], [5, 35], [-5, 35]]]}))
+    out = tmp_path / "o"
+    status, so, se = run("build", "marignane_hangar", "--out", out, "--outline", fp, "--format", "step",
+                         "--png-size", "240x160")
+    assert status == 0, se
+    rep = report(out, "marignane_hangar")
+    ol = rep["outline"]
+    assert ol["kind"] == "prism" and ol["loops"] == 2 and ol["valid"] and ol["free_inner_edges"] == 0
+    assert ol["overhang_area"] <= 1e-3 * ol["area"] and ol["removed_patches"] > 0
+    assert ol["parts"]["panels"]["cut"] > 0 and ol["parts"]["beams"]["cut"] > 0
+    assert rep["step_valid"] is True
+    assert rep["panels"] == ol["parts"]["panels"]["whole"] + ol["parts"]["panels"]["cut"]
+    from cyclidic_cad.occ import read_step
+    groups = read_step(str(out / "marignane_hangar.step")).groups
+    assert {"surface", "outline", "creases", "panels", "panels_cut", "beams_cut"} <= set(groups)
+
+
+def test_a_bad_outline_option_is_exit_2_naming_it(tmp_path):
+    status, so, se = run("build", "marignane_hangar", "--out", tmp_path / "o", "--outline", tmp_path / "none.dxf")
+    assert status == 2 and "--outline" in se and "no such file" in se and listing(tmp_path / "o") == []
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"footprint": [[0, 0], [1, 1]]}')
+    status, so, se = run("build", "marignane_hangar", "--out", tmp_path / "o", "--outline", bad)
+    assert status == 2 and "at least three" in se and listing(tmp_path / "o") == []
+    status, so, se = run("build", "marignane_hangar", "--out", tmp_path / "o", "--outline", "input",
+                         "--boundary", "inside")
+    assert status == 2 and "give one of them" in se
