@@ -36,7 +36,7 @@ from ..net import CyclidicNet
 from ..occ.export import Model, as_model
 from ..occ.shells import to_netshape  # noqa: F401 (public here too)
 
-__all__ = ["to_netshape", "shape", "shell", "solid", "thick", "crease_edges", "creases", "is_crease", "compound",
+__all__ = ["to_netshape", "shape", "shell", "solid", "thick", "crease_edges", "trimmed", "creases", "is_crease", "compound",
            "CyclidicPart", "OpenNetError"]
 
 
@@ -118,6 +118,14 @@ def shape(obj, label: str = "surface", **kwargs):
     """``build123d.Solid`` for a closed net, ``build123d.Shell`` otherwise."""
     res = to_netshape(obj, **kwargs)
     return solid(res, label) if res.shape is not res.shell else shell(res, label)
+
+
+def trimmed(obj, outline, label: str = "surface", **kwargs) -> bd.Shell:
+    """The net's shell trimmed exactly at ``outline`` (a :class:`cyclidic_cad.outline.Outline`:
+    ``Outline.prism(footprint)``, ``read_outline("footprint.dxf")``, ``Outline.of_surface(s)``) as
+    a ``build123d.Shell``: the patches it crosses keep their exact surfaces (docs/outline.md)."""
+    from ..occ.trim import trim_shell
+    return bd.Shell(trim_shell(to_netshape(obj, **kwargs), outline).shell, label=label)
 
 
 def crease_edges(obj, **kwargs) -> list:

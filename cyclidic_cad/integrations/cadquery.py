@@ -40,7 +40,7 @@ from ..net import CyclidicNet
 from ..occ.export import Model, as_model
 from ..occ.shells import NetShape, build_shell, to_netshape  # noqa: F401 (public here too)
 
-__all__ = ["to_netshape", "shape", "shell", "solid", "thick", "crease_edges", "assembly", "CreaseSelector", "register",
+__all__ = ["to_netshape", "shape", "shell", "solid", "thick", "crease_edges", "trimmed", "assembly", "CreaseSelector", "register",
            "cyclidic_net", "preview", "print_object", "unit_scale", "UNIT_SCALE"]
 
 #: CadQuery's length unit is the millimetre: factor from a model unit to CadQuery's
@@ -106,6 +106,14 @@ def solid(obj, **kwargs) -> cq.Solid:
     if res.shape is res.shell:
         raise ValueError("the net is not closed: it bounds no solid (use shell())")
     return cq.Solid(res.shape)
+
+
+def trimmed(obj, outline, **kwargs) -> cq.Shell:
+    """The net's shell trimmed exactly at ``outline`` (a :class:`cyclidic_cad.outline.Outline`:
+    ``Outline.prism(footprint)``, ``read_outline("footprint.dxf")``, ``Outline.of_surface(s)``) as
+    a ``cq.Shell``: the patches it crosses keep their exact surfaces (docs/outline.md)."""
+    from ..occ.trim import trim_shell
+    return cq.Shell(trim_shell(to_netshape(obj, **kwargs), outline).shell)
 
 
 def crease_edges(obj, **kwargs) -> list:

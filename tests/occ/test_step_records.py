@@ -197,9 +197,12 @@ def test_a_real_mesh_built_into_records_reads_back_planar_and_valid(tmp_path):
     # what is tested here is the records, so the strip is accepted explicitly
     assert main(["build", src, "--out", str(tmp_path), "-q", "--min-coverage", "0.5"]) == 0
     rep = json.loads((tmp_path / "hypar.report.json").read_text())
-    assert rep["step_valid"] is True and rep["step_check"]["surface_faces"] == rep["patches"]
+    # trimmed at the mesh's outline (issue 24): the surface faces are the trimmed shell's and the cut
+    # parts' (OCCT solids with faces on the outline's B-spline curtain); the parts inside are records
+    assert rep["step_valid"] is True and rep["step_check"]["surface_faces"] == rep["surface_faces"]
     groups = read_step(tmp_path / "hypar.step").groups
-    assert [len(groups[g]) for g in ("panels", "beams", "members")] == [rep["panels"], rep["beams"], rep["members"]]
+    assert [len(groups[g]) + len(groups.get(g + "_cut", [])) for g in ("panels", "beams", "members")] == \
+        [rep["panels"], rep["beams"], rep["members"]]
     size = float(np.ptp(np.array(rep["bounding_box"]), axis=0).max())
     worst = 0.0
     for g in ("panels", "beams"):

@@ -185,3 +185,16 @@ def test_outline_of_a_surface_says_inside_by_the_foot_point():
     assert len(o.loops) == 1 and len(o.corners[0]) == 4
     p = roof.points(np.array([0.0, 5.9, 6.1, -6.1, 0.0]), np.array([0.0, 3.9, 0.0, 0.0, -4.2]))
     assert o.inside(p + [0, 0, 0.01]).tolist() == [True, True, False, False, False]
+
+
+def test_cadquery_and_build123d_get_the_trimmed_shell():
+    pytest.importorskip("cadquery")
+    pytest.importorskip("build123d")
+    from cyclidic_cad.integrations import build123d as b3, cadquery as cqi
+    net = CyclidicNet.natural(primitives.torus(R=R, r=r, nu=8, nv=6, u_range=(0.0, 1.2), v_range=(0.3, 1.5)))
+    cx, cy, a, b = 2.6, 1.5, 0.9, 0.6
+    outline = Outline.prism(_ellipse(cx, cy, a, b))
+    truth = _torus_area_in(lambda x, y: ((x - cx) / a) ** 2 + ((y - cy) / b) ** 2 <= 1.0, (0.0, 1.2), (0.3, 1.5))
+    s1, s2 = cqi.trimmed(net, outline), b3.trimmed(net, outline)
+    assert s1.isValid() and s2.is_valid
+    assert s1.Area() == pytest.approx(truth, rel=2e-4) and s2.area == pytest.approx(truth, rel=2e-4)
