@@ -707,6 +707,7 @@ def _build(src, opts, progress_stream, checker) -> dict:
     fmts = ("png",) if opts.preview else tuple(opts.formats)
     written = []
     solid_check = None
+    trimmed_fab = None
     created, tmp = False, None
     try:
         created, tmp = _staging(out_dir, name)
@@ -722,6 +723,7 @@ def _build(src, opts, progress_stream, checker) -> dict:
             model, solid_check = _occ_model(net, fab, name, T, report, progress_stream, capping, jobs,
                                             opts.full_check, src.regions, occ_shapes=shapes_needed,
                                             outline=outline)
+            trimmed_fab = report.pop("_trimmed_fabrication", None)   # the parts left at the outline
             if "step" in fmts:
                 from ..occ import export_step
                 manifest: dict = {}
@@ -761,7 +763,7 @@ def _build(src, opts, progress_stream, checker) -> dict:
                 raise CyclidicInputError("--format csv needs panels (the cutting list lists panels and beams)",
                                          parameter="format")
             with T("csv"):
-                fab.write_cutting_list(path("csv"))
+                (trimmed_fab or fab).write_cutting_list(path("csv"))
             written.append("csv")
         if any(f in fmts for f in ("ifc", "3dm", "dxf", "obj")):   # issue 15: cyclidic_cad.exchange writers
             if fab is None and any(f in fmts for f in ("dxf", "obj")):
@@ -780,7 +782,8 @@ def _build(src, opts, progress_stream, checker) -> dict:
                 from ..fabrication.dxf import write_cutting_sheets
                 with T("dxf"):
                     k = 1000.0 if out_unit == "mm" else 1.0
-                    write_cutting_sheets(path("dxf"), fab, sheet=(3.0 * k, 1.5 * k), gap=0.02 * k, unit=out_unit)
+                    write_cutting_sheets(path("dxf"), fab, sheet=(3.0 * k, 1.5 * k), gap=0.02 * k, unit=out_unit,
+                                         trimmed=trimmed_fab)
                 written.append("dxf")
             if "obj" in fmts:
                 from ..exchange.lines import write_line_model, write_panel_obj
@@ -1006,7 +1009,8 @@ def _occ_model(net, fab, name, T, report, stream, capping=None, jobs: int = 1, f
         cut_groups = []
         if trimmed is not None:   # issue 24: parts inside kept, parts across the outline cut by it, the rest dropped
             with T("trim"), status("cutting the parts at the outline", stream):
-                parts, cut_groups, entry = _trim_parts(parts, trimmed)
+                parts, cut_groups, entry, trimmed_fab = _trim_parts(parts, trimmed, fab)
+            report["_trimmed_fabrication"] = trimmed_fab
             report["outline"]["parts"] = entry
             # the STEP check counts as surface every shape with a B-spline face: the cut parts' cuts lie
             # on the curtain's B-spline surfaces
@@ -1081,13 +1085,15 @@ def _has_bspline_face(shape) -> bool:
     return False
 
 
-def _trim_parts(parts, trimmed):
-    """``(parts, cut_groups, entry)``: each ``(name, obj, fn)`` of ``parts`` with ``obj`` reduced
-    to the parts wholly inside ``trimmed.outline``; ``cut_groups``: ``(name, shapes, names)`` of
-    the parts it crosses, cut at it in OCCT; ``entry``: counts per group for the report."""
+def _trim_parts(parts, trimmed, fab):
+    """``(parts, cut_groups, entry, trimmed_fabrication)``: each ``(name, obj, fn)`` of ``parts``
+    with ``obj`` reduced to the parts wholly inside ``trimmed.outline``; ``cut_groups``:
+    ``(name, shapes, names)`` of the parts it crosses, cut at it in OCCT; ``entry``: counts per
+    group for the report; the :class:`~cyclidic_cad.fabrication.trim.TrimmedFabrication` of
+    ``fab`` (what the cutting list and sheets list)."""
     from ..fabrication.trim import classify_parts
     from ..occ.trim import cut_solids
-    out, cut_groups, entry = [], [], {}
+    out, cut_groups, entry, whole, cut_parts = [], [], {}, {}, {}
     h = trimmed.depth
     for gname, obj, fn in parts:
         if obj is None or not len(obj):
@@ -1101,15 +1107,52 @@ def _trim_parts(parts, trimmed):
             P = part_points(obj.subset(c.crossing))
             reach = float(np.linalg.norm(np.ptp(P, axis=1), axis=1).max())
         cut = cut_solids(shapes, trimmed.outline, depth=max(h, reach), spacing=SPACING_FRACTION * h) if shapes else []
-        kept = [(s, obj.names[int(i)]) for s, i in zip(cut, c.crossing) if s is not None]
+        from ..occ.trim import solid_volume
+        # a piece under SLIVER of its part's volume is not made (no fabricable part): dropped, counted
+        kept, slivers = [], 0
+        for s, i, whole_shape in zip(cut, c.crossing, shapes):
+            if s is None:
+                continue
+            if solid_volume(s) < SLIVER * solid_volume(whole_shape):
+                slivers += 1
+                continue
+            kept.append((s, obj.names[int(i)], int(i)))
+        whole[gname] = c.inside
+        cps = [_cut_part(gname, obj, s, n, i) for s, n, i in kept]
+        if gname == "panels":   # a panel whose face at the lower offset is a sliver is not made either
+            V = obj.vertices
+            full = [0.5 * float(np.linalg.norm(np.cross(V[cp.index, 2] - V[cp.index, 0], V[cp.index, 3] - V[cp.index, 1])))
+                    for cp in cps]
+            ok = [k for k, cp in enumerate(cps) if cp.area is None or cp.area >= SLIVER * full[k]]
+            slivers += len(kept) - len(ok)
+            kept, cps = [kept[k] for k in ok], [cps[k] for k in ok]
+        cut_parts[gname] = cps
         if kept:
-            cut_groups.append((gname, [s for s, _ in kept], [n for _, n in kept]))
+            cut_groups.append((gname, [s for s, _, _ in kept], [n for _, n, _ in kept]))
         entry[gname] = {"whole": int(len(c.inside)), "cut": len(kept),
-                        "removed": int(len(c.outside) + len(c.crossing) - len(kept))}
+                        "removed": int(len(c.outside) + len(c.crossing) - len(kept)), "slivers_dropped": slivers}
         out.append((gname, obj.subset(c.inside), fn))
-    return out, cut_groups, entry
+    from ..fabrication.trim import TrimmedFabrication
+    return out, cut_groups, entry, TrimmedFabrication(fab, whole, cut_parts)
 
 
+def _cut_part(gname, obj, shape, name, i):
+    """The :class:`~cyclidic_cad.fabrication.trim.CutPart` of a part cut at the outline: its
+    volume, and for a panel its bottom face (the lower panel offset) as cut."""
+    from ..fabrication.trim import CutPart
+    from ..occ.trim import face_area, face_on_plane, solid_volume, wire_points
+    kind = gname[:-1]
+    if gname != "panels":
+        return CutPart(name, kind, i, solid_volume(shape))
+    size = float(np.linalg.norm(np.ptp(obj.vertices[i], axis=0)))
+    F = face_on_plane(shape, obj.planes[i][obj.face_names.index("bottom")], 1e-7 * max(size, 1.0))
+    if F is None:
+        return CutPart(name, kind, i, solid_volume(shape))
+    return CutPart(name, kind, i, solid_volume(shape), face_area(F), wire_points(F))
+
+
+#: a part cut at the outline to less than this share of its volume is dropped (a sliver)
+SLIVER = 1e-3
 #: the parts' curtain interpolates the outline's points this fraction of a net edge apart
 SPACING_FRACTION = 0.25
 

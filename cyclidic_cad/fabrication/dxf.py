@@ -40,6 +40,19 @@ def flatten_panels(corners) -> np.ndarray:
     return np.stack([np.einsum("kni,ki->kn", d, x), np.einsum("kni,ki->kn", d, y)], axis=-1)
 
 
+def _flatten_like(points, corners) -> np.ndarray:
+    """The planar polygon ``points: (k, 3)`` in the frame :func:`flatten_panels` gives the panel
+    ``corners: (4, 3)`` it was cut from (its corner 0 at the origin, edge 0 -> 1 along +x)."""
+    c = np.asarray(corners, dtype=float)
+    x = c[1] - c[0]
+    x /= np.linalg.norm(x)
+    n = np.cross(c[1] - c[0], c[-1] - c[0])
+    n /= np.linalg.norm(n)
+    y = np.cross(n, x)
+    d = np.asarray(points, dtype=float) - c[0]
+    return np.stack([d @ x, d @ y], axis=-1)
+
+
 def nest(sizes, sheet, gap: float):
     """Shelf packing of rectangles ``sizes: (k, 2)`` on sheets ``(width, height)``: returns
     ``(sheet index (k,), offset (k, 2))``; a rectangle larger than the sheet raises
@@ -65,21 +78,30 @@ def nest(sizes, sheet, gap: float):
 
 
 def write_cutting_sheets(path, model, sheet=(3.0, 1.5), gap: float = 0.02, unit: str = "m",
-                         text_height: float | None = None) -> dict:
+                         text_height: float | None = None, trimmed=None) -> dict:
     """Write every panel of a :class:`~cyclidic_cad.fabrication.FabricationModel` (its face at the
     lower panel offset) flattened and nested on sheets of ``sheet = (width, height)`` model units,
-    ``gap`` apart.  Returns ``{"path", "sheets", "panels"}``."""
+    ``gap`` apart.  ``trimmed``: a :class:`~cyclidic_cad.fabrication.trim.TrimmedFabrication`
+    (a net cut at its outline): the panels wholly inside, and the cut ones with their true
+    outlines (named ``"... (cut)"``, labelled with their side lengths).  Returns ``{"path",
+    "sheets", "panels"}``."""
     from ..exchange import require
     from ..atomic import atomic_path
     ezdxf = require("ezdxf")
     lay = model.layout
     corners = lay.panel_corners(model.spec.panel_offset)
     names = model.panel_names()
-    flat = flatten_panels(corners)
-    lo = flat.min(axis=1)
-    size = flat.max(axis=1) - lo
+    flat = list(flatten_panels(corners))
+    if trimmed is not None:   # a net trimmed at its outline: the panels inside, then the cut ones' true outlines
+        keep = np.asarray(trimmed.kept.get("panels", np.arange(len(names))), dtype=np.int64)
+        cut = [c for c in trimmed.cut.get("panels", []) if c.outline is not None and len(c.outline) >= 3]
+        flat = [flat[i] for i in keep] + [_flatten_like(c.outline, corners[c.index]) for c in cut]
+        corners = [corners[i] for i in keep] + [c.outline for c in cut]
+        names = [names[i] for i in keep] + [f"{c.name} (cut)" for c in cut]
+    lo = np.array([f.min(axis=0) for f in flat]).reshape(-1, 2)
+    size = np.array([f.max(axis=0) for f in flat]).reshape(-1, 2) - lo
     where, off = nest(size, sheet, gap)
-    th = text_height or 0.04 * float(np.median(size.min(axis=1)))
+    th = text_height or (0.04 * float(np.median(size.min(axis=1))) if len(size) else 0.01)
     doc = ezdxf.new("R2010", setup=True)
     doc.units = {"m": ezdxf.units.M, "mm": ezdxf.units.MM}[unit]
     for nm, col in (("SHEET", 8), ("OUTLINE", 1), ("TEXT", 7)):
@@ -93,8 +115,14 @@ def write_cutting_sheets(path, model, sheet=(3.0, 1.5), gap: float = 0.02, unit:
     for i, nm in enumerate(names):
         pts = flat[i] - lo[i] + off[i] + (where[i] * pitch, 0.0)
         msp.add_lwpolyline(pts.tolist(), close=True, dxfattribs={"layer": "OUTLINE"})
-        lengths = np.linalg.norm(np.roll(corners[i], -1, axis=0) - corners[i], axis=1)
-        label = f"{nm}  " + " ".join(f"{v:.4f}" for v in lengths)
+        c3 = np.asarray(corners[i])
+        lengths = np.linalg.norm(np.roll(c3, -1, axis=0) - c3, axis=1)
+        if len(lengths) > 8:   # a cut panel's sampled outline: its area instead of its sides
+            f2 = flat[i]
+            area = 0.5 * abs(np.dot(f2[:, 0], np.roll(f2[:, 1], -1)) - np.dot(f2[:, 1], np.roll(f2[:, 0], -1)))
+            label = f"{nm}  area {area:.4f}"
+        else:
+            label = f"{nm}  " + " ".join(f"{v:.4f}" for v in lengths)
         centre = pts.mean(axis=0)
         msp.add_text(label, height=th, dxfattribs={"layer": "TEXT"}).set_placement(
             tuple(centre), align=ezdxf.enums.TextEntityAlignment.MIDDLE_CENTER)

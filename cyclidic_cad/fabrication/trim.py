@@ -23,7 +23,7 @@ import numpy as np
 
 from .solids import MemberSet, NodeSet, PlanarSolids
 
-__all__ = ["PartClasses", "part_points", "classify_parts"]
+__all__ = ["PartClasses", "part_points", "classify_parts", "CutPart", "TrimmedFabrication"]
 
 
 class PartClasses(NamedTuple):
@@ -74,3 +74,70 @@ def classify_parts(parts, outline) -> PartClasses:
         # a node is a point of the net: it stays where its axis is inside
         return PartClasses(np.nonzero(anyin)[0], np.zeros(0, np.int64), np.nonzero(~anyin)[0])
     return PartClasses(np.nonzero(allin)[0], np.nonzero(anyin & ~allin)[0], np.nonzero(~anyin)[0])
+
+
+class CutPart(NamedTuple):
+    """A part the outline crosses, as cut: ``name`` and ``kind`` (``"panel"``, ``"beam"``,
+    ``"member"``), ``index`` in its set, ``volume``; for a panel ``area`` and ``outline: (k, 3)``,
+    its face at the lower panel offset as cut (its true shape: straight sides and the cut along
+    the outline, sampled), else ``None``."""
+
+    name: str
+    kind: str
+    index: int
+    volume: float
+    area: float | None = None
+    outline: np.ndarray | None = None
+
+
+class TrimmedFabrication:
+    """What is left of a :class:`~cyclidic_cad.fabrication.FabricationModel` at an outline:
+    ``kept[group]`` the indices of the parts wholly inside, ``cut[group]`` the :class:`CutPart`
+    of those it crosses (cut in OCCT, :func:`cyclidic_cad.occ.trim.cut_solids`)."""
+
+    GROUPS = ("panels", "beams", "members", "nodes")
+
+    def __init__(self, model, kept: dict, cut: dict):
+        self.model = model
+        self.kept = {k: np.asarray(v, dtype=np.int64) for k, v in kept.items()}
+        self.cut = {k: list(v) for k, v in cut.items()}
+
+    def names(self, group: str) -> set:
+        parts = getattr(self.model, group)
+        if parts is None:
+            return set()
+        return {parts.names[int(i)] for i in self.kept.get(group, np.arange(len(parts)))}
+
+    def cutting_list(self) -> str:
+        """The model's cutting list (CSV) with the parts wholly inside the outline, then one row
+        per cut part (kind ``panel cut`` / ``beam cut`` / ``member cut``: its measured volume, a
+        panel's area; a cut panel's true outline is on the DXF sheets)."""
+        import csv
+        import io
+        rows = list(csv.reader(io.StringIO(self.model.cutting_list())))
+        head, body = rows[0], rows[1:]
+        keep = set().union(*(self.names(g) for g in ("panels", "beams", "members")))
+        out = io.StringIO()
+        w = csv.writer(out, lineterminator="\n")
+        w.writerow(head)
+        for r in body:
+            if r and r[0] in keep:
+                w.writerow(r)
+        col = {h: i for i, h in enumerate(head)}
+        thick = getattr(self.model.spec, "panel_thickness", None)
+        for group in ("panels", "beams", "members"):
+            for c in self.cut.get(group, []):
+                r = [""] * len(head)
+                r[col["id"]], r[col["kind"]] = c.name, f"{c.kind} cut"
+                r[col["volume"]] = f"{c.volume:.9g}"
+                if c.area is not None:
+                    r[col["area"]] = f"{c.area:.9g}"
+                if c.kind == "panel" and thick is not None:
+                    r[col["height_or_thickness"]] = f"{float(thick):.6f}"
+                w.writerow(r)
+        return out.getvalue()
+
+    def write_cutting_list(self, path) -> str:
+        from ..atomic import atomic_write_text
+        atomic_write_text(path, self.cutting_list())
+        return str(path)

@@ -70,7 +70,7 @@ def _curve(points, params, closed: bool, tol: float):
 def curtain_faces(outline: Outline, depth: float, tol: float, segment: float | None = None,
                   spacing: float | None = None) -> list:
     """``list[TopoDS_Face]``: one ruled B-spline surface per smooth piece of ``outline`` (periodic
-    for a loop without corners), between the piece moved ``-depth`` and ``+depth`` along its
+    for a loop without corners; a plane for a straight side swept along one direction), between the piece moved ``-depth`` and ``+depth`` along its
     directions, each side the cubic through its points; as one face, or as faces about
     ``segment`` long along the outline (pieces of the one surface); ``spacing``: the points
     used, about that far apart (default: all)."""
@@ -91,6 +91,16 @@ def curtain_faces(outline: Outline, depth: float, tol: float, segment: float | N
                 keep = np.union1d(keep, [0, len(P) - 1])
             if len(keep) >= (4 if closed else 2):
                 P, D = P[keep], D[keep]
+        if not closed and len(P) == 2 and np.linalg.norm(np.cross(D[0], D[1])) <= 1e-12 * np.linalg.norm(D[0]) ** 2:
+            # a straight side swept along one direction (a footprint's side): a plane
+            from OCP.BRepBuilderAPI import BRepBuilderAPI_MakePolygon
+            q = [P[0] - depth * D[0], P[1] - depth * D[1], P[1] + depth * D[1], P[0] + depth * D[0]]
+            poly = BRepBuilderAPI_MakePolygon(*[gp_Pnt(*map(float, x)) for x in q], True)
+            mk = BRepBuilderAPI_MakeFace(poly.Wire(), True)
+            if not mk.IsDone():
+                raise OutlineError("the outline's curtain could not be made into a face", parameter="outline")
+            out.append(mk.Face())
+            continue
         if closed:
             seg = np.linalg.norm(np.roll(P, -1, axis=0) - P, axis=1)
             t = np.concatenate([[0.0], np.cumsum(seg)])        # the last value is the period
@@ -499,6 +509,14 @@ def cut_solids(shapes, outline: Outline, depth: float, spacing: float) -> list:
                     cents.append([c.X(), c.Y(), c.Z()])
                 ex.Next()
     inside = outline.inside(np.array(cents)) if cents else np.zeros(0, bool)
+    # faces of a piece on one plane (a cut along a face of the part, where the outline runs on a
+    # panel's or beam's plane) are made one, and degenerate ones go (ShapeUpgrade_UnifySameDomain)
+    from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
+    for j, piece in enumerate(pieces):
+        if inside[j]:
+            u = ShapeUpgrade_UnifySameDomain(piece, True, True, False)
+            u.Build()
+            pieces[j] = _outer_solid(u.Shape())
     kept = [[] for _ in shapes]
     for piece, k, ok in zip(pieces, owner, inside):
         if ok:
@@ -510,9 +528,93 @@ def cut_solids(shapes, outline: Outline, depth: float, spacing: float) -> list:
         elif len(ks) == 1:
             out.append(ks[0])
         else:
-            comp = TopoDS_Compound()
-            B.MakeCompound(comp)
-            for k_ in ks:
-                B.Add(comp, k_)
-            out.append(comp)
+            # pieces of one part on the inside (cut apart where two sides of the outline meet it):
+            # one solid again where they touch
+            from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
+            from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
+            args_, tools_ = TopTools_ListOfShape(), TopTools_ListOfShape()
+            args_.Append(ks[0])
+            for k_ in ks[1:]:
+                tools_.Append(k_)
+            fu = BRepAlgoAPI_Fuse()
+            fu.SetArguments(args_)
+            fu.SetTools(tools_)
+            fu.Build()
+            if fu.IsDone():
+                u = ShapeUpgrade_UnifySameDomain(fu.Shape(), True, True, False)
+                u.Build()
+                shape = u.Shape()
+                ex = TopExp_Explorer(shape, TopAbs_SOLID)
+                solids = []
+                while ex.More():
+                    solids.append(ex.Current())
+                    ex.Next()
+                out.append(solids[0] if len(solids) == 1 else shape)
+            else:
+                comp = TopoDS_Compound()
+                B.MakeCompound(comp)
+                for k_ in ks:
+                    B.Add(comp, k_)
+                out.append(comp)
     return out
+
+
+def _outer_solid(shape):
+    """A solid piece with its outer shell only: a piece of a panel, beam or member has no void,
+    and a degenerate inner shell (two coincident faces where a cut runs along a face of the part)
+    is dropped by STEP writers."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid
+    from OCP.BRepClass3d import BRepClass3d
+    from OCP.TopAbs import TopAbs_SHELL
+    ex, n = TopExp_Explorer(shape, TopAbs_SHELL), 0
+    while ex.More():
+        n += 1
+        ex.Next()
+    if n <= 1 or shape.ShapeType().name != "TopAbs_SOLID":
+        return shape
+    mk = BRepBuilderAPI_MakeSolid(BRepClass3d.OuterShell_s(TopoDS.Solid_s(shape)))
+    return mk.Solid() if mk.IsDone() else shape
+
+
+def face_on_plane(shape, plane, tol: float):
+    """The face of ``shape`` lying on ``plane = (n, d)`` (``n . x = d``, ``(4,)``) — every point
+    of its triangulation within ``tol`` — with the largest area, or None."""
+    from OCP.GeomAbs import GeomAbs_Plane
+    from OCP.GeomAdaptor import GeomAdaptor_Surface
+    best, area = None, 0.0
+    n, d = np.asarray(plane[:3], dtype=float), float(plane[3])
+    for F in _faces(shape):
+        if GeomAdaptor_Surface(BRep_Tool.Surface_s(F)).GetType() != GeomAbs_Plane:
+            continue
+        c, a = _centroids(F, tol * 100)
+        if len(c) and np.abs(c @ n - d).max() <= tol and a.sum() > area:
+            best, area = F, float(a.sum())
+    return best
+
+
+def wire_points(face, per_edge: int = 24) -> np.ndarray:
+    """``(k, 3)``: the outer wire of ``face`` in order, a straight edge by its start, a curved
+    one by ``per_edge`` points (its end is the next edge's start)."""
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
+    from OCP.GeomAbs import GeomAbs_Line
+    from OCP.TopAbs import TopAbs_REVERSED
+    ex = BRepTools_WireExplorer(BRepTools.OuterWire_s(face), face)
+    out = []
+    while ex.More():
+        E = ex.Current()
+        c = BRepAdaptor_Curve(E)
+        a, b = c.FirstParameter(), c.LastParameter()
+        m = 1 if c.GetType() == GeomAbs_Line else per_edge
+        t = np.linspace(a, b, m, endpoint=False) if E.Orientation() != TopAbs_REVERSED else \
+            np.linspace(b, a, m, endpoint=False)
+        out += [[p.X(), p.Y(), p.Z()] for p in (c.Value(float(s)) for s in t)]
+        ex.Next()
+    return np.array(out, dtype=float).reshape(-1, 3)
+
+
+def solid_volume(shape) -> float:
+    from OCP.BRepGProp import BRepGProp as _G
+    g = GProp_GProps()
+    _G.VolumeProperties_s(shape, g)
+    return float(g.Mass())

@@ -131,3 +131,42 @@ def test_a_bad_outline_option_is_exit_2_naming_it(tmp_path):
     status, so, se = run("build", "marignane_hangar", "--out", tmp_path / "o", "--outline", "input",
                          "--boundary", "inside")
     assert status == 2 and "give one of them" in se
+
+
+def test_cut_panels_are_listed_and_drawn_with_their_true_outlines(tmp_path):
+    """The cutting list names the cut panels (kind "panel cut", area and volume measured on the OCCT
+    solid), the DXF sheets draw them flattened in their plane: the polygon's area is the cut
+    face's (shoelace of its flattened outline against OCCT's area of the face, sampled at 24
+    points per curved edge), within 0.5 %; whole panels keep their rows."""
+    import csv
+    from .test_coverage import _grid_mesh
+    path = _grid_mesh(tmp_path / "ell.obj", lambda x, y: 0.3 * x * x + 0.1 * y * y, (-0.6, 0.6), (-0.4, 0.4))
+    out = tmp_path / "o"
+    status, so, se = run("build", path, "--out", out, "--format", "step,csv,dxf", "--png-size", "240x160")
+    assert status == 0, se
+    rep = report(out, "ell")
+    parts = rep["outline"]["parts"]["panels"]
+    assert parts["cut"] > 0
+    rows = list(csv.DictReader(open(out / "ell.csv", encoding="utf-8")))
+    cut = [r for r in rows if r["kind"] == "panel cut"]
+    whole = [r for r in rows if r["kind"] == "panel"]
+    assert len(cut) == parts["cut"] and len(whole) == parts["whole"]
+    thick = float(cut[0]["height_or_thickness"])
+    for r in cut:
+        assert float(r["volume"]) == pytest.approx(float(r["area"]) * thick, rel=2e-2)
+    import ezdxf
+    msp = ezdxf.readfile(str(out / "ell.dxf")).modelspace()
+    polys = msp.query("LWPOLYLINE[layer=='OUTLINE']")
+    assert len(polys) == parts["cut"] + parts["whole"]
+    labels = [t.dxf.text for t in msp.query("TEXT")]
+    area_of = {r["id"]: float(r["area"]) for r in cut}
+    small = 1e-3 * float(np.median([float(r["area"]) for r in whole]))
+    checked = 0
+    for poly, label in zip(polys, labels):
+        if "(cut)" not in label:
+            continue
+        P = np.array([(p[0], p[1]) for p in poly.get_points()])
+        shoelace = 0.5 * abs(np.dot(P[:, 0], np.roll(P[:, 1], -1)) - np.dot(P[:, 1], np.roll(P[:, 0], -1)))
+        assert shoelace == pytest.approx(area_of[label.split(" (cut)")[0]], rel=5e-3, abs=small)
+        checked += 1
+    assert checked == parts["cut"]
