@@ -360,6 +360,11 @@ def cmd_build(args, out):
                       f"{ol['length']:.4g} long): {ol['faces']} faces, {ol['cut_faces']} of them cut, "
                       f"{ol['removed_patches']} patches outside; shell valid {ol['valid']}"
                       f"{'; ' + cut if cut else ''}\n")
+        if rep.get("untrimmed_formats"):
+            fm = rep["untrimmed_formats"]
+            out.write(f"  note: {', '.join(fm)} {'carries' if len(fm) == 1 else 'carry'} the untrimmed net and uncut "
+                      "parts (the net "
+                      "cut at the outline goes to STEP, BREP, GLB, STL; the cut panels to the CSV and DXF)\n")
         out.write(f"  wrote {', '.join(os.path.join(rep['out_dir'], f) for f in rep['files'])} "
                   f"in {rep['timings_s']['total']:.2f} s\n")
     bad = []

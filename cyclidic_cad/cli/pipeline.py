@@ -765,6 +765,8 @@ def _build(src, opts, progress_stream, checker) -> dict:
             with T("csv"):
                 (trimmed_fab or fab).write_cutting_list(path("csv"))
             written.append("csv")
+        if src.outline is not None:   # what carries the net cut at its outline, and what does not (yet)
+            report["untrimmed_formats"] = [f for f in fmts if f in ("ifc", "3dm", "obj")]
         if any(f in fmts for f in ("ifc", "3dm", "dxf", "obj")):   # issue 15: cyclidic_cad.exchange writers
             if fab is None and any(f in fmts for f in ("dxf", "obj")):
                 raise CyclidicInputError("--format dxf/obj needs panels", parameter="format")

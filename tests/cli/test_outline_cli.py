@@ -170,3 +170,14 @@ def test_cut_panels_are_listed_and_drawn_with_their_true_outlines(tmp_path):
         assert shoelace == pytest.approx(area_of[label.split(" (cut)")[0]], rel=5e-3, abs=small)
         checked += 1
     assert checked == parts["cut"]
+
+
+def test_formats_that_do_not_carry_the_trimmed_net_are_named(tmp_path):
+    pytest.importorskip("ifcopenshell")
+    from .test_coverage import _grid_mesh
+    path = _grid_mesh(tmp_path / "s.obj", lambda x, y: 0.2 * x * x, (-0.6, 0.6), (-0.4, 0.4), n=11)
+    status, so, se = run("build", path, "--out", tmp_path / "o", "--panels", "none", "--format", "step,ifc",
+                         "--no-step-check")
+    assert status == 0, se
+    assert report(tmp_path / "o", "s")["untrimmed_formats"] == ["ifc"]
+    assert "note: ifc carries the untrimmed net" in so
