@@ -81,6 +81,13 @@ class CyclidicNetFeature(Proxy):
             obj.ThicknessSide = ["positive", "negative", "centre"]
         add_property(obj, "App::PropertyFloat", "ThickVolume", "Result",
                      "Volume of the thick solid (mm^3; 0 without thickness)", 0.0, mode=1)
+        add_property(obj, "App::PropertyLinkSub", "Outline", "Outline",
+                     "A closed wire (a sketch, a Draft wire, a face's edges): the net is cut exactly at its vertical "
+                     "prism, the patches it crosses keep their exact surfaces (empty: the whole net)")
+        add_property(obj, "App::PropertyInteger", "TrimmedFaces", "Result",
+                     "Faces of the net cut at the outline (0: not cut)", 0, mode=1)
+        add_property(obj, "App::PropertyFloat", "TrimmedArea", "Result",
+                     "Area of the net cut at the outline (mm^2; 0: not cut)", 0.0, mode=1)
 
     # ------------------------------------------------------------------ core objects
     def creases(self, obj):
@@ -240,6 +247,19 @@ class CyclidicNetFeature(Proxy):
         obj.MaxEdgeMismatch = float(net.edge_point_mismatch)
         obj.Status = ""
         surface = closed_solid(shell, net.mesh, faces) if net.mesh.is_closed else shell
+        obj.TrimmedFaces, obj.TrimmedArea = 0, 0.0
+        link = getattr(obj, "Outline", None)
+        if link:   # issue 24: cut at a footprint's prism (the thickness below applies to the whole net)
+            from ..trim import footprint_outline, trim_shell
+            try:
+                src, subs = link
+                edges = [src.Shape.getElement(s) for s in subs if s.startswith("Edge")] if subs else []
+                outline = footprint_outline(edges or src.Shape)
+                surface, info = trim_shell(shell, outline)
+                obj.TrimmedFaces, obj.TrimmedArea = info["faces"], info["area"]
+            except Exception as exc:  # noqa: BLE001 - shown on the object; the whole net is shown
+                self.report_error(obj, f"Outline: {exc}; showing the whole net")
+                surface = shell
         obj.ThickVolume = 0.0
         if float(obj.Thickness.Value) > 0:
             from cyclidic_cad import CyclidicInputError
