@@ -281,7 +281,6 @@ class Outline:
         sides = []
 
         def inside(points):
-            nonlocal grid
             points = np.asarray(points, dtype=float).reshape(-1, 3)
             out = by_foot_point(points)
             # within half a band of the loops, the side of the curtain (which runs through the loops'

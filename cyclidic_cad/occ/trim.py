@@ -42,6 +42,7 @@ from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_Lis
 from OCP.gp import gp_Pnt
 
 from ..outline import Outline, OutlineError
+from .thicken import _compound
 
 __all__ = ["TrimmedShape", "trim_shell", "curtain_faces"]
 
@@ -133,13 +134,21 @@ def curtain_faces(outline: Outline, depth: float, tol: float, segment: float | N
     return out
 
 
-def _compound(shapes):
-    B = BRep_Builder()
-    c = TopoDS_Compound()
-    B.MakeCompound(c)
-    for x in shapes:
-        B.Add(c, x)
-    return c
+def _split(argument, curtain, what: str):
+    """OCCT's splitter of ``argument`` (one shape: its own faces are not cut by each other) by
+    the ``curtain`` faces (one compound), with its history."""
+    sp = BRepAlgoAPI_Splitter()
+    args, tools = TopTools_ListOfShape(), TopTools_ListOfShape()
+    args.Append(argument)
+    tools.Append(_compound(curtain))
+    sp.SetArguments(args)
+    sp.SetTools(tools)
+    sp.SetRunParallel(False)
+    sp.SetUseOBB(True)
+    sp.Build()
+    if not sp.IsDone():
+        raise OutlineError(f"OCCT could not cut {what} by the outline's curtain", parameter="outline")
+    return sp
 
 
 def _faces(shape) -> list:
@@ -367,23 +376,13 @@ def trim_shell(netshape, outline: Outline, depth: float | None = None) -> Trimme
     size = np.linalg.norm(np.ptp(S, axis=1), axis=1)
     near = _distance_to_loops(S.reshape(-1, 3), outline).reshape(len(S), -1).min(axis=1) <= 0.75 * size
     crossed = (ins.any(axis=1) & ~ins.all(axis=1)) | near
-    sp = BRepAlgoAPI_Splitter()
-    args, tools = TopTools_ListOfShape(), TopTools_ListOfShape()
     # one argument (a shell of the crossed faces): the splitter does not intersect its faces with each other
     part = TopoDS_Shell()
     Bp = BRep_Builder()
     Bp.MakeShell(part)
     for f in np.nonzero(crossed)[0].tolist():
         Bp.Add(part, netshape.faces[f])
-    args.Append(part)
-    tools.Append(_compound(curtain))
-    sp.SetArguments(args)
-    sp.SetTools(tools)
-    sp.SetRunParallel(False)
-    sp.SetUseOBB(True)
-    sp.Build()
-    if not sp.IsDone():
-        raise OutlineError("OCCT could not split the net by the outline's curtain", parameter="outline")
+    sp = _split(part, curtain, "the net")
     scale = float(np.linalg.norm(np.ptp(V, axis=0)))
     deflection = max(h / 20.0, 1e-6 * scale)
     # every piece of a crossed face: the centroids of its triangulation, classified in one call
@@ -463,38 +462,17 @@ def cut_solids(shapes, outline: Outline, depth: float, spacing: float) -> list:
         return []
     cut_by = outline
     if outline.kind == "prism":
-        B0 = BRep_Builder()
-        comp0 = TopoDS_Compound()
-        B0.MakeCompound(comp0)
-        for s_ in shapes:
-            B0.Add(comp0, s_)
         from OCP.Bnd import Bnd_Box
         from OCP.BRepBndLib import BRepBndLib
         box = Bnd_Box()
-        BRepBndLib.Add_s(comp0, box)
+        BRepBndLib.Add_s(_compound(shapes), box)
         _, _, z0, _, _, z1 = box.Get()
         cut_by = outline.at_height(0.5 * (z0 + z1))
         depth = max(depth, 0.5 * (z1 - z0) + spacing)
     curtain = curtain_faces(cut_by, depth, tol=1e-6 * outline.scale, segment=PART_SEGMENT * spacing / SPACING,
                             spacing=spacing)
     B = BRep_Builder()
-    arg, tool = TopoDS_Compound(), TopoDS_Compound()
-    B.MakeCompound(arg)
-    B.MakeCompound(tool)
-    for s_ in shapes:
-        B.Add(arg, s_)
-    tool = _compound(curtain)
-    sp = BRepAlgoAPI_Splitter()
-    args, tools = TopTools_ListOfShape(), TopTools_ListOfShape()
-    args.Append(arg)
-    tools.Append(tool)
-    sp.SetArguments(args)
-    sp.SetTools(tools)
-    sp.SetRunParallel(False)
-    sp.SetUseOBB(True)
-    sp.Build()
-    if not sp.IsDone():
-        raise OutlineError("OCCT could not cut the parts by the outline's curtain", parameter="outline")
+    sp = _split(_compound(shapes), curtain, "the parts")
     pieces, owner, cents = [], [], []
     for k, s_ in enumerate(shapes):
         for x in _pieces(sp, s_):
