@@ -309,11 +309,14 @@ class Outline:
         return cls(pts, dirs, "surface", inside, corner_angle, name=f"outline of {surface.name}")
 
     @classmethod
-    def prism(cls, footprint, *more, z: float = 0.0, corner_angle: float = CORNER_ANGLE,
+    def prism(cls, footprint, *more, z: float = 0.0, corner_angle: float = 1e-9,
               name: str = "footprint") -> "Outline":
         """The vertical prism over ``footprint: (k, 2)`` (or ``(k, 3)``, its ``z`` ignored) and
         any further polygons ``more`` (holes, or separate parts: the even-odd rule), drawn at
-        height ``z``."""
+        height ``z``.  The polygons are taken literally (every vertex where they turn is a
+        corner, every side a plane of the curtain): the cut is where the inside test says (a
+        curve given by points, e.g. a DXF circle flattened, is its polygon, within the
+        flattening tolerance of the curve)."""
         loops = []
         for i, F in enumerate((footprint,) + more):
             F = np.asarray(F, dtype=float)
@@ -448,7 +451,7 @@ def _footprint_dxf(path, flatten: float) -> list:
     from ezdxf import path as dxfpath
     if not flatten:
         box = bbox.extents(doc.modelspace())
-        flatten = (float(max(box.size.x, box.size.y)) if box.has_data else 1.0) / 2000.0
+        flatten = (float(max(box.size.x, box.size.y)) if box.has_data else 1.0) / 20000.0
     loops = []
     for e in doc.modelspace():
         kind = e.dxftype()
@@ -473,7 +476,7 @@ def read_outline(path, flatten: float | None = None) -> Outline:
     """The footprint outline in ``path`` as a vertical prism (:meth:`Outline.prism`), in the
     model's units: a JSON file (``{"footprint": [[x, y], ...], "holes": [[[x, y], ...], ...]}``
     or a plain list of ``[x, y]`` points) or a DXF file (every closed LWPOLYLINE, POLYLINE,
-    CIRCLE, ELLIPSE or SPLINE of the modelspace, curves flattened to ``flatten``: default 1/2000
+    CIRCLE, ELLIPSE or SPLINE of the modelspace, curves flattened to ``flatten``: default 1/20000
     of the drawing's size; the largest loop is the footprint, loops inside it holes)."""
     import os
     ext = os.path.splitext(str(path))[1].lower()

@@ -173,7 +173,8 @@ def _remesh_args(p):
     p.add_argument("--outline", default=None, metavar="input|none|FILE",
                    help="where the net ends: input (a remeshed input is covered and the net trimmed exactly at its "
                    "outline: the patches it crosses keep their exact surfaces, cut by it; default), FILE (a footprint, "
-                   ".json points or .dxf closed polylines/circles/splines in the model's units: any net is trimmed at "
+                   ".json points, .dxf closed polylines/circles/splines or the closed curves of a .step/.iges/.brep file, in the "
+                   "model's units: any net is trimmed at "
                    "its vertical prism), none (whole quads only, as --boundary lays them)")
     p.add_argument("--boundary", choices=("inside", "cover"), default=None,
                    help="remeshing with --outline none: quads inside the input's outline (a staircase of whole "

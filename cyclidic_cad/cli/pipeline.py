@@ -141,8 +141,8 @@ def _remeshed_source(surface_or_mesh, path, kind, name, opts: "RemeshOptions", t
     src = Source(spec, kind, path)
     src.remesh = r
     if trim:
-        from ..outline import Outline, read_outline
-        src.outline = Outline.of_surface(r.surface) if opts.outline == "input" else read_outline(opts.outline)
+        from ..outline import Outline
+        src.outline = Outline.of_surface(r.surface) if opts.outline == "input" else read_outline_file(opts.outline)
     rep = r.report()
     rep["reason"] = reason
     rep["outline"] = "trimmed at the input's outline" if trim else "none (the quads inside the outline)"
@@ -170,17 +170,30 @@ def load(source: str, overrides: dict | None = None, tol: Tolerance = DEFAULT_TO
     (:func:`cyclidic_cad.openings.shrink_openings`)."""
     ropt = remesh or RemeshOptions()
     if ropt.outline not in ("input", "none"):
-        from ..outline import OUTLINE_EXTENSIONS
-        if os.path.splitext(str(ropt.outline))[1].lower() not in OUTLINE_EXTENSIONS or not os.path.isfile(ropt.outline):
-            raise CyclidicInputError(f"--outline must be input, none or a footprint file (.json, .dxf), got "
-                                     f"{ropt.outline!r}" + ("" if os.path.isfile(str(ropt.outline)) else
-                                                           " (no such file)"), parameter="outline")
+        if os.path.splitext(str(ropt.outline))[1].lower() not in OUTLINE_FILES or not os.path.isfile(ropt.outline):
+            raise CyclidicInputError(f"--outline must be input, none or a footprint file ({', '.join(OUTLINE_FILES)}), "
+                                     f"got {ropt.outline!r}" + ("" if os.path.isfile(str(ropt.outline)) else
+                                                               " (no such file)"), parameter="outline")
     src = _load(source, overrides, tol, circularize, ropt, openings, caps, shrink_openings)
     if src.outline is None and ropt.outline not in ("input", "none"):
         # a footprint trims any net: a template's, a JSON net, a quad mesh kept as it is
-        from ..outline import read_outline
-        src.outline = read_outline(ropt.outline)
+        src.outline = read_outline_file(ropt.outline)
     return src
+
+
+#: footprint files ``--outline FILE`` reads: points and drawings (the core), curves of CAD files (OCCT)
+OUTLINE_FILES = (".json", ".dxf", ".step", ".stp", ".iges", ".igs", ".brep", ".brp")
+
+
+def read_outline_file(path):
+    """The footprint :class:`~cyclidic_cad.outline.Outline` in ``path``: JSON or DXF
+    (:func:`cyclidic_cad.outline.read_outline`), or the closed wires of a STEP, IGES or BREP file
+    (:func:`cyclidic_cad.occ.trim.read_cad_outline`, in metres)."""
+    from ..outline import OUTLINE_EXTENSIONS, read_outline
+    if os.path.splitext(str(path))[1].lower() in OUTLINE_EXTENSIONS:
+        return read_outline(path)
+    from ..occ.trim import read_cad_outline
+    return read_cad_outline(path, unit="m")
 
 
 def _load(source, overrides, tol, circularize, ropt, openings, caps, shrink_openings) -> Source:

@@ -134,13 +134,34 @@ def curtain_faces(outline: Outline, depth: float, tol: float, segment: float | N
     return out
 
 
+def _sewn(faces):
+    """The curtain's faces sewn where they meet (between two segments of a piece, at a corner of
+    the outline): sharing those edges, the cuts they make in a face meet in one vertex and close
+    (unsewn, the splitter does not intersect one argument's faces with each other, and a cut
+    could stop short of its neighbour's)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
+    if len(faces) < 2:
+        return _compound(faces)
+    B = BRep_Builder()
+    box_tol = 0.0
+    for f in faces:
+        box_tol = max(box_tol, BRep_Tool.Tolerance_s(f))
+    sew = BRepBuilderAPI_Sewing(max(1e-6, 10 * box_tol))
+    for f in faces:
+        sew.Add(f)
+    sew.Perform()
+    out = sew.SewedShape()
+    del B
+    return out
+
+
 def _split(argument, curtain, what: str):
     """OCCT's splitter of ``argument`` (one shape: its own faces are not cut by each other) by
     the ``curtain`` faces (one compound), with its history."""
     sp = BRepAlgoAPI_Splitter()
     args, tools = TopTools_ListOfShape(), TopTools_ListOfShape()
     args.Append(argument)
-    tools.Append(_compound(curtain))
+    tools.Append(_sewn(curtain))
     sp.SetArguments(args)
     sp.SetTools(tools)
     sp.SetRunParallel(False)
@@ -273,7 +294,23 @@ class TrimmedShape:
         """Boundary edges that are neither on the outline nor pieces of the untrimmed net's
         boundary arcs: 0 when the pieces share every inner edge."""
         outline = _shape_map(self.outline_edges())
-        return sum(1 for E in self.boundary_edges() if not outline.Contains(E) and not self._border.Contains(E))
+        n = 0
+        for E in self.boundary_edges():
+            if outline.Contains(E) or self._border.Contains(E):
+                continue
+            # an edge the splitter made where the curtain runs along the net's own boundary (a
+            # footprint drawn on the roof's edge): on the outline, so not a gap
+            if self.outline.kind == "prism" and self._on_loops(E) <= 1e-7 * self.outline.scale:
+                continue
+            n += 1
+        return n
+
+    def _on_loops(self, E, samples: int = 5) -> float:
+        from OCP.BRepAdaptor import BRepAdaptor_Curve
+        c = BRepAdaptor_Curve(E)
+        ts = np.linspace(c.FirstParameter(), c.LastParameter(), samples)
+        P = np.array([[p.X(), p.Y(), p.Z()] for p in (c.Value(float(t)) for t in ts)])
+        return float(_distance_to_loops(P, self.outline).max())
 
     def groups(self, surface_color=(0.80, 0.80, 0.78), outline_color=(0.10, 0.35, 0.80),
                crease_color=(0.85, 0.15, 0.10)):
@@ -596,3 +633,79 @@ def solid_volume(shape) -> float:
     g = GProp_GProps()
     _G.VolumeProperties_s(shape, g)
     return float(g.Mass())
+
+
+#: files :func:`read_cad_outline` reads (curves of a CAD file)
+CAD_OUTLINE_EXTENSIONS = (".step", ".stp", ".iges", ".igs", ".brep", ".brp")
+
+
+def read_cad_outline(path, unit: str = "m", deflection: float | None = None) -> Outline:
+    """The footprint outline of the curves in a STEP, IGES or BREP file (every edge of the file:
+    free curves, wires, a face's edges), joined into closed wires, each discretized to
+    ``deflection`` (default 1/20000 of the file's size) and taken as a vertical prism
+    (:meth:`Outline.prism`; the largest loop first).  Coordinates in ``unit`` (STEP/IGES).
+    :class:`OutlineError` naming the file when it has no closed wire."""
+    import os
+    from OCP.BRepAdaptor import BRepAdaptor_CompCurve
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+    from OCP.GCPnts import GCPnts_QuasiUniformDeflection
+    from OCP.ShapeAnalysis import ShapeAnalysis_FreeBounds
+    from OCP.TopTools import TopTools_HSequenceOfShape
+    from .surfaces import BRepTools, CadFileError, TDF_LabelSequence, XCAFDoc_DocumentTool, _format, _xcaf_document
+    where = os.fspath(path)
+    if not os.path.isfile(where):
+        raise OutlineError(f"{where}: no such outline file", parameter="outline")
+    try:
+        fmt = _format(path)
+        if fmt == "brep":
+            from OCP.TopoDS import TopoDS_Shape
+            shape = TopoDS_Shape()
+            if not BRepTools.Read_s(shape, where, BRep_Builder()) or shape.IsNull():
+                raise OutlineError(f"{where}: not a readable BREP file", parameter="outline")
+        else:
+            doc = _xcaf_document(path, fmt, unit)
+            tool = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
+            free = TDF_LabelSequence()
+            tool.GetFreeShapes(free)
+            shape = _compound([tool.GetShape_s(free.Value(i)) for i in range(1, free.Length() + 1)])
+    except CadFileError as exc:
+        raise OutlineError(str(exc), parameter="outline") from None
+    edges = TopTools_HSequenceOfShape()
+    ex = TopExp_Explorer(shape, TopAbs_EDGE)
+    while ex.More():
+        if not BRep_Tool.Degenerated_s(TopoDS.Edge_s(ex.Current())):
+            edges.Append(ex.Current())
+        ex.Next()
+    if edges.Length() == 0:
+        raise OutlineError(f"{where}: no curve in the file", parameter="outline")
+    box = Bnd_Box()
+    BRepBndLib.Add_s(shape, box)
+    x0, y0, z0, x1, y1, z1 = box.Get()
+    size = float(np.linalg.norm([x1 - x0, y1 - y0, z1 - z0]))
+    wires = TopTools_HSequenceOfShape()
+    ShapeAnalysis_FreeBounds.ConnectEdgesToWires_s(edges, 1e-6 * max(size, 1e-300), False, wires)
+    loops = []
+    for i in range(1, wires.Length() + 1):
+        w = TopoDS.Wire_s(wires.Value(i))
+        if not w.Closed() and not BRep_Tool.IsClosed_s(w):
+            from OCP.TopExp import TopExp as _TE
+            from OCP.TopoDS import TopoDS_Vertex
+            a, b = TopoDS_Vertex(), TopoDS_Vertex()
+            _TE.Vertices_s(w, a, b)
+            if a.IsNull() or b.IsNull() or BRep_Tool.Pnt_s(a).Distance(BRep_Tool.Pnt_s(b)) > 1e-6 * size:
+                continue
+        c = BRepAdaptor_CompCurve(w)
+        d = GCPnts_QuasiUniformDeflection(c, deflection or size / 20000.0)
+        if not d.IsDone() or d.NbPoints() < 4:
+            continue
+        P = np.array([[d.Value(k).X(), d.Value(k).Y()] for k in range(1, d.NbPoints() + 1)])
+        if np.allclose(P[0], P[-1]):
+            P = P[:-1]
+        if len(P) >= 3:
+            loops.append(P)
+    if not loops:
+        raise OutlineError(f"{where}: its curves make no closed wire (an outline is a closed loop)",
+                           parameter="outline")
+    area = [abs(np.dot(L[:, 0], np.roll(L[:, 1], -1)) - np.dot(L[:, 1], np.roll(L[:, 0], -1))) for L in loops]
+    return Outline.prism(*[loops[i] for i in np.argsort(area)[::-1]], name=os.path.basename(where))

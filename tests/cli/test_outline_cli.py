@@ -181,3 +181,34 @@ def test_formats_that_do_not_carry_the_trimmed_net_are_named(tmp_path):
     assert status == 0, se
     assert report(tmp_path / "o", "s")["untrimmed_formats"] == ["ifc"]
     assert "note: ifc carries the untrimmed net" in so
+
+
+def test_a_step_curve_is_a_footprint(tmp_path):
+    """A STEP file holding one closed B-spline curve (the footprint, drawn by OCCT through points
+    of an ellipse) trims the hangar: the same as the JSON polygon of those points, to the curve's
+    sag between them."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire
+    from OCP.GeomAPI import GeomAPI_Interpolate
+    from OCP.TColgp import TColgp_HArray1OfPnt
+    from OCP.gp import gp_Pnt
+    from cyclidic_cad.occ import export_step
+    t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+    P = np.stack([1.3 + 30 * np.cos(t), 31.7 + 20 * np.sin(t)], -1)   # (off the net's vertices: see docs/outline.md)
+    arr = TColgp_HArray1OfPnt(1, len(P))
+    for i, (x, y) in enumerate(P, 1):
+        arr.SetValue(i, gp_Pnt(float(x), float(y), 3.0))
+    it = GeomAPI_Interpolate(arr, True, 1e-9)
+    it.Perform()
+    wire = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(it.Curve()).Edge()).Wire()
+    export_step(str(tmp_path / "fp.step"), {"footprint": [wire]}, unit="m")
+    (tmp_path / "fp.json").write_text(json.dumps(P.tolist()))
+    areas = {}
+    for f in ("fp.step", "fp.json"):
+        out = tmp_path / f.replace(".", "_")
+        status, so, se = run("build", "marignane_hangar", "--out", out, "--outline", tmp_path / f, "--panels", "none",
+                             "--format", "step", "--no-step-check")
+        assert status == 0, se
+        ol = report(out, "marignane_hangar")["outline"]
+        assert ol["valid"] and ol["free_inner_edges"] == 0 and ol["loops"] == 1
+        areas[f] = ol["area"]
+    assert areas["fp.step"] == pytest.approx(areas["fp.json"], rel=2e-3)

@@ -108,9 +108,9 @@ def test_outline_edges_lie_on_the_ellipse_prism(torus_cut):
     assert len(edges) >= res.cut.sum()
     for E in edges:
         P = _edge_points(E)
-        # the curtain is the B-spline through the 400 points of the ellipse: on the ellipse
+        # a footprint is its polygon (the 400-gon inscribed in the ellipse): between it and the ellipse
         q = ((P[:, 0] - cx) / a) ** 2 + ((P[:, 1] - cy) / b) ** 2
-        assert np.abs(q - 1.0).max() < 1e-5
+        assert np.all(q <= 1.0 + 1e-7) and np.all(q >= np.cos(np.pi / 400) ** 2 - 1e-7)
 
 
 def test_an_outline_that_misses_the_net_is_refused():

@@ -17,14 +17,14 @@ __all__ = ["footprint_outline", "trim_shell"]
 def footprint_outline(shape, deflection: float | None = None):
     """The :class:`cyclidic_cad.outline.Outline` prism of the closed wires of ``shape`` (a
     shape, or a list of edges: they are sorted into wires), each discretized to ``deflection``
-    (default 1/2000 of the shape's size).  ``ValueError`` if no closed wire is found."""
+    (default 1/20000 of the shape's size).  ``ValueError`` if no closed wire is found."""
     import Part
     from cyclidic_cad.outline import Outline
     edges = list(shape) if isinstance(shape, (list, tuple)) else list(shape.Edges)
     if not edges:
         raise ValueError("the outline has no edges: link a closed wire (a sketch, a Draft wire, a face's edges)")
     size = max(e.BoundBox.DiagonalLength for e in edges)
-    d = deflection or size / 2000.0
+    d = deflection or size / 20000.0
     loops = []
     for group in Part.sortEdges(edges):
         w = Part.Wire(group)
