@@ -102,3 +102,27 @@ def test_beams_and_members_across_the_outline_end_at_it(roof_parts):
             assert BRepCheck_Analyzer(s).IsValid()
             P = _nodes(s)
             assert np.abs(P[:, 0]).max() <= 6.1 and np.abs(P[:, 1]).max() <= 4.1
+
+
+def test_whole_and_cut_panels_tile_the_trimmed_surface(roof_parts):
+    """The panels inside the outline and the cut ones (their faces at the lower offset, here the
+    surface itself) cover the trimmed roof: their area is the trimmed shell's, up to the panels'
+    chords of the curved roof (panel edge ~0.6 over curvature radii above 10: under 0.2 %)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakePolygon, BRepBuilderAPI_MakeFace
+    from OCP.gp import gp_Pnt
+    from cyclidic_cad.occ.trim import face_area, face_on_plane
+    r, outline, trimmed, fab = roof_parts
+    c = classify_parts(fab.panels, outline)
+    shapes = [S.planar_solid(fab.panels, int(i)) for i in c.crossing]
+    cut = cut_solids(shapes, outline, depth=trimmed.depth + 0.5, spacing=0.25 * trimmed.depth)
+    bottom = fab.panels.face_names.index("bottom")
+    total = 0.0
+    for i in c.inside:
+        V = fab.panels.vertices[int(i)][list(fab.panels.faces[bottom])]
+        poly = BRepBuilderAPI_MakePolygon(*[gp_Pnt(*map(float, p)) for p in V], True)
+        total += face_area(BRepBuilderAPI_MakeFace(poly.Wire(), True).Face())
+    for s, i in zip(cut, c.crossing):
+        if s is not None:
+            F = face_on_plane(s, fab.panels.planes[int(i)][bottom], 1e-7 * 12)
+            total += face_area(F) if F is not None else 0.0
+    assert total == pytest.approx(trimmed.area(), rel=2e-3)
