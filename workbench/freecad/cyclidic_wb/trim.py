@@ -45,11 +45,14 @@ def _curtain(outline, z, depth):
     import Part
     from FreeCAD import Vector
     faces = []
-    for P, D, closed in outline.at_height(z).pieces():
+    for P, D, closed in (outline.at_height(z) if outline.kind == "prism" else outline).pieces():
         if not closed and len(P) == 2:
             q = [P[0] - depth * D[0], P[1] - depth * D[1], P[1] + depth * D[1], P[0] + depth * D[0]]
             faces.append(Part.Face(Part.makePolygon([Vector(*map(float, x)) for x in q] + [Vector(*map(float, q[0]))])))
             continue
+        if len(P) > 200:   # a surface's densely sampled outline: the curve through about 200 of its points
+            keep = np.unique(np.linspace(0, len(P) - 1, 200).round().astype(int))
+            P, D = P[keep], D[keep]
         seg = np.linalg.norm(np.diff(np.vstack([P, P[:1]]) if closed else P, axis=0), axis=1)
         t = np.concatenate([[0.0], np.cumsum(seg)]) / seg.sum()
         curves = []
@@ -79,15 +82,18 @@ def _face_points(face, n: int = 5) -> np.ndarray:
     return np.array(out)
 
 
-def trim_shell(shell, outline):
+def trim_shell(shell, outline, edge: float | None = None):
     """``(shape, info)``: ``shell`` (a ``Part.Shell`` of a net) cut at ``outline`` (a footprint
-    :class:`~cyclidic_cad.outline.Outline`), the faces inside kept as one shell; ``info``:
-    ``{"faces", "cut", "area", "valid"}``.  ``ValueError`` when nothing is inside."""
+    :class:`~cyclidic_cad.outline.Outline`, or a surface's: its curtain along the normals, one
+    net ``edge`` to each side), the faces inside kept as one shell; ``info``: ``{"faces",
+    "cut", "area", "valid"}``.  ``ValueError`` when nothing is inside."""
     import Part
     from BOPTools import SplitAPI
     bb = shell.BoundBox
     z = 0.5 * (bb.ZMin + bb.ZMax)
     depth = 0.5 * (bb.ZMax - bb.ZMin) + 0.05 * bb.DiagonalLength
+    if outline.kind != "prism":
+        depth = edge or 0.05 * bb.DiagonalLength
     tools = _curtain(outline, z, depth)
     pieces = SplitAPI.slice(shell, tools, "Split")
     faces = pieces.Faces

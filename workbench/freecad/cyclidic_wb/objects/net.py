@@ -249,14 +249,22 @@ class CyclidicNetFeature(Proxy):
         surface = closed_solid(shell, net.mesh, faces) if net.mesh.is_closed else shell
         obj.TrimmedFaces, obj.TrimmedArea = 0, 0.0
         link = getattr(obj, "Outline", None)
-        if link:   # issue 24: cut at a footprint's prism (the thickness below applies to the whole net)
+        face_outline = getattr(getattr(obj.Mesh, "Proxy", None), "outline", None)
+        if link or face_outline is not None:
+            # issue 24: cut at a footprint's prism, or at the face's wires (a FaceMesh with Trim);
+            # the thickness below applies to the whole net
             from ..trim import footprint_outline, trim_shell
             try:
-                src, subs = link
-                edges = [src.Shape.getElement(s) for s in subs if s.startswith("Edge")] if subs else []
-                outline = footprint_outline(edges or src.Shape)
-                surface, info = trim_shell(shell, outline)
-                obj.TrimmedFaces, obj.TrimmedArea = info["faces"], info["area"]
+                if link:
+                    src, subs = link
+                    edges = [src.Shape.getElement(s) for s in subs if s.startswith("Edge")] if subs else []
+                    outline = footprint_outline(edges or src.Shape)
+                else:
+                    outline = face_outline(obj.Mesh)
+                if outline is not None:
+                    surface, info = trim_shell(shell, outline, float(np.median(np.linalg.norm(
+                        np.diff(net.mesh.vertices[net.mesh.edges], axis=1)[:, 0], axis=1))))
+                    obj.TrimmedFaces, obj.TrimmedArea = info["faces"], info["area"]
             except Exception as exc:  # noqa: BLE001 - shown on the object; the whole net is shown
                 self.report_error(obj, f"Outline: {exc}; showing the whole net")
                 surface = shell

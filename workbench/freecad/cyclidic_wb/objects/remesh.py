@@ -23,6 +23,9 @@ class FaceMesh(Proxy):
         add_property(obj, "App::PropertyLinkSub", "Face", "Remesh", "The face to remesh (one face of a shape)")
         add_property(obj, "App::PropertyLength", "Target", "Remesh",
                      "Edge length of the quads along the curvature lines (0: 1/20 of the face's size)", 0.0)
+        add_property(obj, "App::PropertyBool", "Trim", "Remesh",
+                     "Lay the quads over the face's outline and cut a net made from them exactly at the face's wires "
+                     "(its outer wire and holes; docs/outline.md)", False)
         _shape_props(obj)
         for name, doc in (("Coverage", "Area of the quads over the face's area"),
                           ("MaxDeviation", "Largest distance between the net and the face (mm)"),
@@ -49,15 +52,24 @@ class FaceMesh(Proxy):
         from cyclidic_cad.remesh import remesh
         from ..surfaces import freecad_face_to_surface
         face, label = self.face(obj)
-        key = (label, face.hashCode(), round(float(face.Area), 9), float(obj.Target.Value))
+        trim = bool(getattr(obj, "Trim", False))
+        key = (label, face.hashCode(), round(float(face.Area), 9), float(obj.Target.Value), trim)
         cache = getattr(self, "_cache", None)
         if cache is not None and cache[0] == key:
             return cache[1]
         surface = freecad_face_to_surface(face, name=label)
         target = float(obj.Target.Value) or surface.scale / 20.0
-        res = remesh(surface, target=target)
+        res = remesh(surface, target=target, boundary="cover" if trim else "inside")
         self._cache = (key, res)
         return res
+
+    def outline(self, obj):
+        """The face's :class:`cyclidic_cad.outline.Outline` when ``Trim`` is on (a net made from
+        this mesh is cut at it), else None."""
+        if not getattr(obj, "Trim", False):
+            return None
+        from cyclidic_cad.outline import Outline
+        return Outline.of_surface(self.result(obj).surface)
 
     def quad_mesh(self, obj):
         return self.result(obj).mesh
