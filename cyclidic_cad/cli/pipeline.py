@@ -1103,11 +1103,11 @@ def _has_bspline_face(shape) -> bool:
 def _trim_parts(parts, trimmed, fab):
     """``(parts, cut_groups, entry, trimmed_fabrication)``: each ``(name, obj, fn)`` of ``parts``
     with ``obj`` reduced to the parts wholly inside ``trimmed.outline``; ``cut_groups``:
-    ``(name, shapes, names)`` of the parts it crosses, cut at it in OCCT; ``entry``: counts per
-    group for the report; the :class:`~cyclidic_cad.fabrication.trim.TrimmedFabrication` of
-    ``fab`` (what the cutting list and sheets list)."""
-    from ..fabrication.trim import classify_parts
-    from ..occ.trim import cut_solids
+    ``(name, shapes, names)`` of the parts it crosses, cut at it in OCCT (in this process);
+    ``entry``: counts per group for the report; the
+    :class:`~cyclidic_cad.fabrication.trim.TrimmedFabrication` of ``fab`` (what the cutting list
+    and sheets list)."""
+    from ..fabrication.trim import TrimmedFabrication, classify_parts, part_points
     out, cut_groups, entry, whole, cut_parts = [], [], {}, {}, {}
     h = trimmed.depth
     for gname, obj, fn in parts:
@@ -1115,40 +1115,48 @@ def _trim_parts(parts, trimmed, fab):
             out.append((gname, obj, fn))
             continue
         c = classify_parts(obj, trimmed.outline)
-        shapes = [fn(obj, int(i)) for i in c.crossing]
         reach = 0.0
         if len(c.crossing):
-            from ..fabrication.trim import part_points
             P = part_points(obj.subset(c.crossing))
             reach = float(np.linalg.norm(np.ptp(P, axis=1), axis=1).max())
-        cut = cut_solids(shapes, trimmed.outline, depth=max(h, reach), spacing=SPACING_FRACTION * h) if shapes else []
-        from ..occ.trim import solid_volume
-        # a piece under SLIVER of its part's volume is not made (no fabricable part): dropped, counted
-        kept, slivers = [], 0
-        for s, i, whole_shape in zip(cut, c.crossing, shapes):
-            if s is None:
-                continue
-            if solid_volume(s) < SLIVER * solid_volume(whole_shape):
-                slivers += 1
-                continue
-            kept.append((s, obj.names[int(i)], int(i)))
+        job = (obj, fn, trimmed.outline, max(h, reach), SPACING_FRACTION * h, gname)
+        results = _cut_chunk(job, np.asarray(c.crossing, dtype=np.int64)) if len(c.crossing) else []
+        kept = [(s, obj.names[int(i)], int(i), cp) for i, (s, cp) in zip(c.crossing, results) if cp is not None]
+        slivers = sum(1 for _, cp in results if cp == "sliver")
+        kept = [k for k in kept if k[3] != "sliver"]
         whole[gname] = c.inside
-        cps = [_cut_part(gname, obj, s, n, i) for s, n, i in kept]
-        if gname == "panels":   # a panel whose face at the lower offset is a sliver is not made either
-            V = obj.vertices
-            full = [0.5 * float(np.linalg.norm(np.cross(V[cp.index, 2] - V[cp.index, 0], V[cp.index, 3] - V[cp.index, 1])))
-                    for cp in cps]
-            ok = [k for k, cp in enumerate(cps) if cp.area is None or cp.area >= SLIVER * full[k]]
-            slivers += len(kept) - len(ok)
-            kept, cps = [kept[k] for k in ok], [cps[k] for k in ok]
-        cut_parts[gname] = cps
+        cut_parts[gname] = [k[3] for k in kept]
         if kept:
-            cut_groups.append((gname, [s for s, _, _ in kept], [n for _, n, _ in kept]))
+            cut_groups.append((gname, [k[0] for k in kept], [k[1] for k in kept]))
         entry[gname] = {"whole": int(len(c.inside)), "cut": len(kept),
                         "removed": int(len(c.outside) + len(c.crossing) - len(kept)), "slivers_dropped": slivers}
         out.append((gname, obj.subset(c.inside), fn))
-    from ..fabrication.trim import TrimmedFabrication
     return out, cut_groups, entry, TrimmedFabrication(fab, whole, cut_parts)
+
+
+def _cut_chunk(job, idx):
+    """``[(shape or None, CutPart | "sliver" | None)]`` of the parts ``idx`` of ``job``: built,
+    cut at the outline, measured; a piece under :data:`SLIVER` of its part (its volume, or a
+    panel's face at the lower offset) is a ``"sliver"``."""
+    from ..occ.trim import cut_solids, solid_volume
+    obj, fn, outline, depth, spacing, gname = job
+    shapes = [fn(obj, int(i)) for i in idx]
+    out = []
+    for s, i, w in zip(cut_solids(shapes, outline, depth=depth, spacing=spacing), idx, shapes):
+        if s is None:
+            out.append((None, None))
+            continue
+        if solid_volume(s) < SLIVER * solid_volume(w):
+            out.append((None, "sliver"))
+            continue
+        cp = _cut_part(gname, obj, s, obj.names[int(i)], int(i))
+        if gname == "panels" and cp.area is not None:
+            V = obj.vertices[int(i)]
+            if cp.area < SLIVER * 0.5 * float(np.linalg.norm(np.cross(V[2] - V[0], V[3] - V[1]))):
+                out.append((None, "sliver"))
+                continue
+        out.append((s, cp))
+    return out
 
 
 def _cut_part(gname, obj, shape, name, i):
