@@ -467,7 +467,12 @@ def _footprint_dxf(path, flatten: float) -> list:
     if not loops:
         raise OutlineError(f"{path}: no closed polyline, circle, ellipse or spline in the DXF modelspace",
                            parameter="outline")
-    # the largest loop first (the footprint), the others holes or further parts (even-odd)
+    return largest_first(loops)
+
+
+def largest_first(loops) -> list:
+    """The polygons ``loops`` (``(k, 2)`` each) by decreasing area: the footprint first, then its
+    holes or further parts (the even-odd rule does not care, a reader of the report does)."""
     area = [abs(np.dot(L[:, 0], np.roll(L[:, 1], -1)) - np.dot(L[:, 1], np.roll(L[:, 0], -1))) for L in loops]
     return [loops[i] for i in np.argsort(area)[::-1]]
 

@@ -707,5 +707,5 @@ def read_cad_outline(path, unit: str = "m", deflection: float | None = None) -> 
     if not loops:
         raise OutlineError(f"{where}: its curves make no closed wire (an outline is a closed loop)",
                            parameter="outline")
-    area = [abs(np.dot(L[:, 0], np.roll(L[:, 1], -1)) - np.dot(L[:, 1], np.roll(L[:, 0], -1))) for L in loops]
-    return Outline.prism(*[loops[i] for i in np.argsort(area)[::-1]], name=os.path.basename(where))
+    from ..outline import largest_first
+    return Outline.prism(*largest_first(loops), name=os.path.basename(where))

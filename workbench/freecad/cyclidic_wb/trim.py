@@ -37,8 +37,8 @@ def footprint_outline(shape, deflection: float | None = None):
             loops.append(P)
     if not loops:
         raise ValueError("the outline has no closed wire: close the sketch or wire that bounds the net")
-    area = [abs(np.dot(L[:, 0], np.roll(L[:, 1], -1)) - np.dot(L[:, 1], np.roll(L[:, 0], -1))) for L in loops]
-    return Outline.prism(*[loops[i] for i in np.argsort(area)[::-1]], name="footprint")
+    from cyclidic_cad.outline import largest_first
+    return Outline.prism(*largest_first(loops), name="footprint")
 
 
 def _curtain(outline, z, depth):
