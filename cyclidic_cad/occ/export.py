@@ -168,8 +168,8 @@ def as_model(obj, name: str | None = None) -> Model:
     from .shells import NetShape
     if isinstance(obj, Model):
         return obj if name is None else Model(name, obj.groups)
-    from .trim import TrimmedShape
-    if isinstance(obj, (NetShape, TrimmedShape)):
+    # a NetShape, or a TrimmedShape (occ.trim; recognised by its parts, not imported: no import circle)
+    if isinstance(obj, NetShape) or (hasattr(obj, "groups") and hasattr(obj, "netshape")):
         return Model(name or "cyclidic net", obj.groups())
     if isinstance(obj, dict):
         return Model(name or "cyclidic_cad model", [v if isinstance(v, Group) else Group(k, v) for k, v in obj.items()])

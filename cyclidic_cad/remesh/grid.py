@@ -61,6 +61,10 @@ def _cells(a, b, cu, cv):
     return np.concatenate(keys), np.concatenate(seg)
 
 
+class TooManyCrossings(ValueError):
+    """:func:`crossings` refused: more candidate pairs than :data:`MAX_CANDIDATES`."""
+
+
 #: more candidate segment pairs than this (about 3 GB of index arrays) are refused
 MAX_CANDIDATES = 100_000_000
 
@@ -89,10 +93,9 @@ def crossings(lines_a, lines_b):
     if cnt.sum() > MAX_CANDIDATES:
         # a few very long segments (lines run far, on a surface continued beyond its outline)
         # make the cells so coarse that every pair is a candidate: refused, not out of memory
-        from .mesher import RemeshError
-        raise RemeshError(f"the traced curvature lines ({len(a0)} and {len(b0)} segments, the longest "
-                          f"{max(cu, cv):.3g} in the parameter plane) are too long to be crossed "
-                          f"({int(cnt.sum())} candidate pairs)", parameter="target")
+        raise TooManyCrossings(f"the traced curvature lines ({len(a0)} and {len(b0)} segments, the longest "
+                               f"{max(cu, cv):.3g} in the parameter plane) are too long to be crossed "
+                               f"({int(cnt.sum())} candidate pairs)")
     B = np.repeat(sb_, cnt)
     start = np.repeat(left, cnt)
     off = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)

@@ -17,7 +17,7 @@ from ..analysis.quads import corner_angles
 from ..errors import CyclidicInputError
 from ..mesh import QuadMesh
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
-from .grid import crossings, grid_faces
+from .grid import TooManyCrossings, crossings, grid_faces
 from .lines import STOP_UMBILIC, curvature_scale, trace_lines
 from .principal import principal
 
@@ -122,7 +122,10 @@ def _seeds(line, spacing):
 
 def _assemble(lines0, lines1):
     """Vertex grid ``(p, q, 2)`` and validity ``(p, q)`` from the crossings of ordered lines."""
-    ia, ib, uv, sa, sb = crossings(lines0, lines1)
+    try:
+        ia, ib, uv, sa, sb = crossings(lines0, lines1)
+    except TooManyCrossings as exc:   # refused, not out of memory: the field's mesh is tried instead
+        raise RemeshError(str(exc), parameter="target") from None
     p, q = len(lines0), len(lines1)
     grid = np.full((p, q, 2), np.nan)
     valid = np.zeros((p, q), dtype=bool)
