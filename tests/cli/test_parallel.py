@@ -300,7 +300,11 @@ def test_pool_workers_end_quietly_under_the_build_signal_handlers():
     """The build turns SIGTERM into an exception (``handle_signals``); a forked pool worker used
     to inherit that and print a ``Terminated`` traceback when ``Pool.terminate()`` (the end of a
     ``with`` block) reached it.  A worker of ``fork_pool`` takes SIGTERM's default action: it
-    ends at once (exit code -15) instead of raising in whatever it was running."""
+    ends at once (exit code -15) instead of raising in whatever it was running.
+
+    The pool's worker-handler thread reaps dead workers too: when its ``waitpid`` wins, ``join``
+    returns before the shared ``Popen`` has its return code (CI once printed ``None``), so the
+    status is read until it is there."""
     import subprocess
     import sys
     code = (
@@ -315,6 +319,9 @@ def test_pool_workers_end_quietly_under_the_build_signal_handlers():
         "    worker = pool._pool[0]\n"
         "    job = pool.apply_async(task)\n"
         "    worker.join(30)\n"
+        "    end = time.monotonic() + 30\n"
+        "    while worker.exitcode is None and time.monotonic() < end:\n"
+        "        time.sleep(0.01)  # the pool's own reaper thread may hold the status a moment\n"
         "    print(worker.exitcode)\n"
         "    pool.terminate(); pool.join()\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
