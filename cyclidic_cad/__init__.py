@@ -9,16 +9,32 @@ pure numpy/scipy: it imports no CAD kernel and runs inside FreeCAD's own Python.
 >>> len(net.patches)
 96
 """
-from . import primitives
-from .creases import Crease
 from .errors import (CreaseError, CyclidicInputError, DegenerateEdgeError, FrameClosureError, FrameError,
                      MeshError, NonCircularFaceError, PatchError, SingularPatchError)
-from .fairness import FairResult, fair, natural_frame
-from .frames import Frame
-from .mesh import GridInfo, QuadMesh
-from .net import CyclidicNet
-from .patches import NurbsSurface, PatchSet
-from .tolerance import DEFAULT_TOLERANCE, Tolerance
+
+#: the package's names and the modules that define them, imported on first use (PEP 562): a bare
+#: ``import cyclidic_cad`` (the command line's first step, before its signal handlers are in
+#: place) loads no numpy or scipy
+_LAZY = {"primitives": "primitives", "Crease": "creases", "FairResult": "fairness", "fair": "fairness",
+         "natural_frame": "fairness", "Frame": "frames", "GridInfo": "mesh", "QuadMesh": "mesh",
+         "CyclidicNet": "net", "NurbsSurface": "patches", "PatchSet": "patches",
+         "DEFAULT_TOLERANCE": "tolerance", "Tolerance": "tolerance"}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+    m = importlib.import_module(f".{module}", __name__)
+    value = m if name == module else getattr(m, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
 
 __version__ = "0.1.0"
 

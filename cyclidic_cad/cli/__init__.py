@@ -20,7 +20,6 @@ import os
 import sys
 import traceback
 
-from .. import designs
 from ..errors import CyclidicInputError
 
 __all__ = ["main", "parser"]
@@ -283,6 +282,7 @@ def _fmt(x):
 
 # ---------------------------------------------------------------------- commands
 def cmd_templates(args, out):
+    from .. import designs
     if args.name:
         d = designs.get(args.name)
         out.write(f"{d.name}: {d.summary}\n")
@@ -608,56 +608,127 @@ COMMANDS.update(_STRUCTURE_COMMANDS)
 
 
 def main(argv=None, stdout=None, stderr=None) -> int:
-    """Run the command line; returns the exit status (0 ok, 2 bad input, 1 internal error)."""
+    """Run the command line; returns the exit status (0 ok, 2 bad input, 1 internal error,
+    128 + N after signal N).  The signal handlers are in place before anything heavy is imported
+    (the parser imports the pipeline)."""
+    from .safety import handle_signals
     out = stdout or sys.stdout
     err = stderr or sys.stderr
-    argv = list(sys.argv[1:] if argv is None else argv)
+    with handle_signals():
+        return _main(list(sys.argv[1:] if argv is None else argv), out, err)
+
+
+def run() -> None:
+    """The ``cyclidic-cad`` program: its signal handlers installed as its first step, the command
+    run, and the signals ignored until the process has ended (the outputs are complete, or nothing
+    new is there: a late signal changes neither, and never kills the process by its default
+    action)."""
+    from .safety import Terminated, ignore_signals, install_for_process
+    try:
+        install_for_process()
+        status = main()
+    except Terminated as exc:  # before the command's own reporting was in place
+        status = _report(exc, None, sys.stderr)
+    ignore_signals()
+    sys.exit(status)
+
+
+def _main(argv, out, err) -> int:
     import contextlib
+
+    from .safety import settle
+    source = None
     try:
-        with contextlib.redirect_stdout(out):
-            args = parser().parse_args(argv)
-    except _BadInput as exc:
-        err.write(f"{exc}\n")
-        return 2
-    except SystemExit as exc:  # --help / --version
-        return int(exc.code or 0)
-    if not args.command:
-        parser().print_help(out)
-        return 2
-    source = getattr(args, "source", None) or getattr(args, "input", None)
-    from .safety import Terminated, handle_signals, os_error_is_input, received
-    try:
-        with handle_signals(), _numpy_quiet():
+        with _numpy_quiet():
             try:
-                return COMMANDS[args.command](args, out)
-            except ImportError as exc:
-                if received() is not None:  # a signal during an import comes out as ImportError
-                    raise Terminated(received()) from None
-                from ..exchange import missing_extra
-                missing = missing_extra(exc)  # an optional library: name its extra, exit 2
-                if missing is None:
-                    raise
-                raise missing from exc
-    except CyclidicInputError as exc:
-        err.write(_message(exc, source if source and _exists(source) else None) + "\n")
-        return 2
-    except (KeyboardInterrupt, Terminated) as exc:
-        signum = getattr(exc, "signum", 2)
-        import signal as _signal
+                with contextlib.redirect_stdout(out):
+                    args = parser().parse_args(argv)
+            except SystemExit as exc:  # --help / --version
+                settle()
+                return int(exc.code or 0)
+            except _BadInput as exc:
+                settle()
+                return _bad_arguments(str(exc), argv, err)
+            _check_given(args)
+            if not args.command:
+                settle()
+                parser().print_help(out)
+                return 2
+            source = getattr(args, "source", None) or getattr(args, "input", None)
+            status = COMMANDS[args.command](args, out)
+        settle()
+        return status
+    except BaseException as exc:  # noqa: BLE001 - every outcome is one line and a status
+        settle()
+        return _report(exc, source, err)
+
+
+def _bad_arguments(message: str, argv, err) -> int:
+    """argparse's complaint as the program's one line (``cyclidic-cad: error: build: ...``); an
+    option whose value starts with ``-`` (taken by argparse for an option: ``--name -rf``) is said
+    as such."""
+    import re
+    m = re.match(rf"^{PROG}(?: (\S+))?: (.*)$", message, re.S)
+    command, what = (m.group(1), m.group(2)) if m else (None, message)
+    opt = re.match(r"argument (--[\w-]+)(?:/-\w)?: expected one argument$", what)
+    if opt and opt.group(1) in argv and argv.index(opt.group(1)) + 1 < len(argv):
+        name, value = opt.group(1), argv[argv.index(opt.group(1)) + 1]
+        if name == "--name":
+            from .safety import check_name
+            try:
+                check_name(value, step=False)
+            except CyclidicInputError as exc:
+                err.write(f"{PROG}: error: {exc}\n")
+                return 2
+        what = f"{name} {value!r}: a value that starts with '-' is written {name}={value}"
+    err.write(f"{PROG}: error: {command + ': ' if command else ''}{what}\n")
+    return 2
+
+
+def _check_given(args) -> None:
+    """Values argparse accepts but no command can use: an empty ``--out`` (it would mean the
+    current folder) or ``--name`` (the default name would silently replace it)."""
+    if getattr(args, "out", None) == "":
+        raise CyclidicInputError("--out '': an empty path; give a folder (--out . for the current one)",
+                                 parameter="out")
+    if getattr(args, "name", None) == "":
+        from .safety import check_name
+        check_name("", step=False)
+
+
+def _report(exc: BaseException, source, err) -> int:
+    """Write the one line that says why the command ended and return its exit status."""
+    import signal as _signal
+
+    from .safety import Terminated, interrupted, os_error_is_input
+    signum = exc.signum if isinstance(exc, Terminated) else interrupted()
+    if signum is None and isinstance(exc, KeyboardInterrupt):
+        signum = int(_signal.SIGINT)
+    if signum is not None:  # a signal, whatever a library made of it (an ImportError, an OCCT error)
         err.write(f"{PROG}: interrupted ({_signal.Signals(signum).name}); nothing was written\n")
         return 128 + signum
-    except MemoryError:
+    if not isinstance(exc, Exception):  # SystemExit from a library, GeneratorExit: not ours to turn
+        raise exc
+    if isinstance(exc, ImportError) and not isinstance(exc, CyclidicInputError):
+        from ..exchange import missing_extra
+        missing = missing_extra(exc)  # an optional library: name its extra, exit 2
+        if missing is None:
+            return _internal(exc, err)
+        exc = missing
+    if isinstance(exc, CyclidicInputError):
+        err.write(_message(exc, source if source and _exists(source) else None) + "\n")
+        return 2
+    if isinstance(exc, MemoryError):
         err.write(f"{PROG}: error: out of memory: the model is too large for this machine (fewer panels, "
                   "a coarser mesh or --panels none)\n")
         return 2
-    except OSError as exc:
+    if isinstance(exc, OSError):
         if not os_error_is_input(exc):
             return _internal(exc, err)
         where = exc.filename if exc.filename is not None else ""
         err.write(f"{PROG}: error: {where}{': ' if where else ''}{exc.strerror or exc}\n")
         return 2
-    except Exception as exc:  # noqa: BLE001 - the internal-error exit
-        return _internal(exc, err)
+    return _internal(exc, err)
 
 
 def _exists(path) -> bool:

@@ -1,6 +1,4 @@
 """``python -m cyclidic_cad.cli``: the ``cyclidic-cad`` command."""
-import sys
+from . import run
 
-from . import main
-
-sys.exit(main())
+run()

@@ -18,6 +18,7 @@ import json
 import math
 import os
 import shutil
+import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -622,7 +623,7 @@ def _build(src, opts, progress_stream, checker) -> dict:
     t_all = time.perf_counter()
     spec = src.spec
     out_dir = os.path.abspath(opts.out)
-    name = opts.name or spec.name or "model"
+    name = opts.name if opts.name is not None else spec.name if spec.name is not None else "model"
     check_name(name, option="--name" if opts.name else "the model's name (set another with --name)",
                step=not opts.preview)  # a preview writes no STEP (and imports no OCCT)
     in_unit = spec.unit or "m"
@@ -861,6 +862,12 @@ def _build(src, opts, progress_stream, checker) -> dict:
                 os.rmdir(out_dir)
             except OSError:
                 pass
+        exc = sys.exc_info()[1]
+        if isinstance(exc, OSError) and tmp is not None and exc.filename and exc.errno is not None \
+                and os.path.dirname(os.path.abspath(exc.filename)) == os.path.abspath(tmp):
+            # the staging file is gone: name the output it was to become
+            target = os.path.join(out_dir, os.path.basename(exc.filename))
+            raise type(exc)(exc.errno, f"{exc.strerror}; nothing was written", target) from None
         raise
     report["out_dir"] = out_dir
     return report

@@ -3,7 +3,12 @@
 * :func:`handle_signals` — SIGINT, SIGTERM and SIGHUP raise :class:`Terminated` in the main
   thread (once: a second signal during the clean-up is ignored), so that the ``except`` and
   ``finally`` blocks of a build remove its staging folder and end its child processes; the
-  command exits ``128 + signal`` (130, 143, 129).
+  command exits ``128 + signal`` (130, 143, 129).  Once the outcome is decided — the last file
+  renamed into place (:func:`commit`, :func:`final_writes`) or the error reported
+  (:func:`settle`) — a signal is only recorded: the complete outputs stay with exit 0, or the
+  error with its status.  :func:`install_for_process` (the program's first step, before any heavy
+  import) puts the handlers in place for the whole process and :func:`ignore_signals` (its last)
+  leaves the signals ignored through the interpreter's shutdown.
 * :func:`child_dies_with_parent` — a ``preexec_fn`` for :class:`subprocess.Popen` (Linux: the
   kernel sends SIGKILL to the child when the parent dies, even by SIGKILL).
 * :func:`commit` — all-or-nothing move of staged files onto their targets: every target is
@@ -32,7 +37,8 @@ import unicodedata
 
 from ..errors import CyclidicInputError
 
-__all__ = ["Terminated", "handle_signals", "received", "child_dies_with_parent", "commit", "check_name",
+__all__ = ["Terminated", "handle_signals", "received", "interrupted", "settle", "final_writes", "install_for_process",
+           "ignore_signals", "child_dies_with_parent", "commit", "check_name",
            "check_targets", "OutputError", "os_error_is_input", "MAX_NAME_BYTES"]
 
 SIGNALS = tuple(s for s in (getattr(signal, n, None) for n in ("SIGINT", "SIGTERM", "SIGHUP")) if s is not None)
@@ -58,7 +64,10 @@ class OutputError(CyclidicInputError):
     """An output path that cannot be written or replaced (names the path)."""
 
 
-_state = {"received": None, "installed": False}
+#: ``received``: the first signal since the handlers were armed; ``armed``: a signal raises
+#: :class:`Terminated` (the outcome is not decided yet); ``raised``: it did; ``process``: the
+#: handlers are the program's own (:func:`install_for_process`) and stay in place
+_state = {"received": None, "armed": False, "raised": False, "process": False}
 
 
 def received() -> int | None:
@@ -66,28 +75,75 @@ def received() -> int | None:
     return _state["received"]
 
 
+def interrupted() -> int | None:
+    """The signal that raised :class:`Terminated` in this command (whatever a library turned the
+    exception into on its way up: an ``ImportError``, an OCCT error), or None."""
+    return _state["received"] if _state["raised"] else None
+
+
 def _handler(signum, frame):
-    if _state["received"] is not None:
-        return  # already terminating: let the clean-up finish
-    _state["received"] = signum
+    if _state["received"] is None:
+        _state["received"] = signum
+    if not _state["armed"]:
+        return  # the outcome is decided (or the clean-up runs): the signal changes nothing
+    _state["armed"] = False
+    _state["raised"] = True
     raise Terminated(signum)
+
+
+def settle() -> None:
+    """The command's outcome is decided: from here a signal is recorded, not raised."""
+    _state["armed"] = False
+
+
+def _arm() -> None:
+    _state.update(received=None, raised=False, armed=True)
+
+
+def install_for_process() -> None:
+    """The program's handlers, for the whole process (main thread only): armed at once, so that a
+    signal during the imports and the argument parsing already ends the command cleanly."""
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        return
+    _state["process"] = True
+    _arm()  # before the handlers: a signal the interpreter has already caught is raised, not lost
+    for s in SIGNALS:
+        signal.signal(s, _handler)
+
+
+def ignore_signals() -> None:
+    """The program's last step: the signals ignored through the interpreter's shutdown (which
+    puts the default action back for any signal a Python function handles)."""
+    settle()
+    for s in SIGNALS:
+        signal.signal(s, signal.SIG_IGN)
 
 
 @contextlib.contextmanager
 def handle_signals():
     """Within the block, SIGINT/SIGTERM/SIGHUP raise :class:`Terminated` (main thread only;
-    elsewhere the block does nothing).  The previous handlers are restored afterwards."""
+    elsewhere the block does nothing) until :func:`settle`.  The previous handlers are restored
+    afterwards, unless :func:`install_for_process` put these in place for the program."""
     import threading
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    if _state["process"]:
+        _arm()
+        try:
+            yield
+        finally:
+            settle()
+        return
     old = {}
-    _state["received"] = None
     try:
         for s in SIGNALS:
             old[s] = signal.signal(s, _handler)
+        _arm()
         yield
     finally:
+        settle()
         for s, h in old.items():
             signal.signal(s, h)
 
@@ -103,6 +159,16 @@ def signals_held():
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextlib.contextmanager
+def final_writes():
+    """The block writes a command's last outputs: signals are held back while it runs and the
+    outcome is settled when it ends, so that a signal arriving meanwhile leaves the outputs in
+    place with exit 0 (if the block raises, nothing is settled and the error goes on)."""
+    with signals_held():
+        yield
+        settle()
 
 
 def child_dies_with_parent():  # pragma: no cover - runs in the forked child
@@ -200,6 +266,7 @@ def commit(moves, aside_dir: str) -> None:
                 done.append([dst, aside, False])
                 os.replace(src, dst)
                 done[-1][2] = True
+            settle()  # every file is in place: a signal held back now changes nothing
         except BaseException:
             for dst, aside, placed in reversed(done):
                 with contextlib.suppress(OSError):

@@ -59,18 +59,37 @@ def add_parsers(sub, set_pair) -> None:
 
 # ---------------------------------------------------------------------- the work
 def analyse_source(source: str, spec, overrides: dict | None = None, ccx: str | None = None, threads: int = 1,
-                   keep: str | None = None):
-    """Load SOURCE (as ``build`` does), make its net, analyse it: ``(result, net, info)``."""
+                   keep: str | None = None, spec_path: str | None = None):
+    """Load SOURCE (as ``build`` does), make its net, analyse it: ``(result, net, info)``.
+
+    ``spec_path``: the analysis file ``spec`` was read from; an error about the analysis (a
+    support on no vertex, an element size or a number of modes too large, the timeout) is then
+    said of that file."""
+    from ..errors import CyclidicInputError
     from ..occ.fem_mesh import analyse
     from .pipeline import load, make_net
     t0 = time.perf_counter()
     src = load(source, overrides or {})
     net, info = make_net(src.spec)
     t_net = time.perf_counter() - t0
-    res = analyse(net, spec, ccx=ccx, threads=threads, keep=keep)
+    try:
+        res = analyse(net, spec, ccx=ccx, threads=threads, keep=keep)
+    except CyclidicInputError as exc:
+        if spec_path is None or str(exc).startswith(str(spec_path)):
+            raise
+        raise _said_of(exc, spec_path) from None
     res.timings = {"net": t_net, **res.timings}
     info = {**info, "parameters": src.notes.get("parameters")}
     return res, net, info
+
+
+def _said_of(exc, path):
+    """``exc`` (a CyclidicInputError) again, its message prefixed by ``path`` and its location kept."""
+    new = type(exc).__new__(type(exc))
+    new.__dict__.update(exc.__dict__)
+    new.args = (f"{path}: {exc}",)
+    new.path = str(path)
+    return new
 
 
 def sweep_task(point: dict, template: str, spec_dict: dict, ccx: str | None) -> dict:
@@ -117,12 +136,11 @@ def cmd_analyse(args, out) -> int:
     keep = os.path.join(args.out, name + ".ccx") if args.keep_deck else None
     try:
         res, net, info = analyse_source(args.source, spec, dict(args.sets), ccx=args.ccx, threads=args.threads,
-                                        keep=keep)
+                                        keep=keep, spec_path=args.analysis)
     except SolverNotFound as exc:
-        sys.stderr.write(f"cyclidic-cad: error: {exc}\n")
-        return 2
-    except SolverError as exc:
-        sys.stderr.write(f"cyclidic-cad: error: the solver failed: {exc}\n")
+        raise CyclidicInputError(str(exc), parameter="ccx") from None
+    except SolverError as exc:  # the solver itself (not the input): exit 1, one line
+        sys.stderr.write(f"cyclidic-cad: error: {args.analysis}: the solver failed: {exc}\n")
         return 1
     extra = {"source": args.source, "analysis": os.path.basename(args.analysis), "frame": info.get("frame"),
              "parameters": info.get("parameters"), "spec": spec.to_dict()}

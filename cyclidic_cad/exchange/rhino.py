@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..atomic import atomic_path
+from ..atomic import atomic_path, writer_error
 from ..net import CyclidicNet
 from . import require
 
@@ -128,5 +128,5 @@ def write_3dm(path, net: CyclidicNet | None = None, fabrication=None, unit: str 
                 f.Objects.AddMesh(_mesh(solids.vertices[i], solids.faces), attrs(nm, group))
     with atomic_path(path) as tmp:
         if not f.Write(tmp, 7):
-            raise OSError(f"rhino3dm could not write {path}")
+            raise writer_error(path, "rhino3dm", tmp)
     return str(path)

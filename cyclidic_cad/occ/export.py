@@ -39,7 +39,7 @@ from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
 from OCP.XCAFApp import XCAFApp_Application
 from OCP.XCAFDoc import XCAFDoc_ColorCurv, XCAFDoc_ColorGen, XCAFDoc_ColorSurf, XCAFDoc_DocumentTool
 
-from ..atomic import atomic_path as _core_atomic_path
+from ..atomic import atomic_path as _core_atomic_path, writer_error
 
 __all__ = [
     "Group", "Model", "as_model", "make_document", "export_brep", "export_stl", "export_glb", "atomic_path",
@@ -290,7 +290,7 @@ def export_brep(path, model_or_groups) -> str:
     model = as_model(model_or_groups)
     with atomic_path(path) as tmp:
         if not BRepTools.Write_s(model.compound(), tmp):
-            raise OSError(f"OCCT could not write {path}")
+            raise writer_error(path, "OCCT", tmp)
     return os.fspath(path)
 
 
@@ -319,7 +319,7 @@ def export_stl(path, model_or_groups, deflection: float | None = None, angular: 
     w.ASCIIMode = bool(ascii)
     with atomic_path(path) as tmp:
         if not w.Write(comp, tmp):
-            raise OSError(f"OCCT could not write {path}")
+            raise writer_error(path, "OCCT", tmp)
     return os.fspath(path)
 
 
@@ -342,5 +342,5 @@ def export_glb(path, model_or_groups, unit: str = "m", deflection: float | None 
         conv.SetOutputLengthUnit(1.0)
         conv.SetOutputCoordinateSystem(RWMesh_CoordinateSystem_glTF)
         if not w.Perform(doc, TColStd_IndexedDataMapOfStringString(), Message_ProgressRange()):
-            raise OSError(f"OCCT could not write {path}")
+            raise writer_error(path, "OCCT", tmp)
     return os.fspath(path)

@@ -21,16 +21,18 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
 import tempfile
 import threading
 import time
 
 import numpy as np
 
+from ..atomic import writer_error
 from ..errors import CyclidicInputError
 from ..structure.model import ShellMesh
 
-__all__ = ["shell_mesh", "build_model", "analyse", "MeshingError", "gmsh_available"]
+__all__ = ["shell_mesh", "build_model", "analyse", "MeshingError", "gmsh_available", "check_size", "ccx_memory"]
 
 _LOCK = threading.Lock()  # gmsh keeps one global model per process
 
@@ -65,6 +67,44 @@ def _edge_classes(mesh):
     return np.array([find(e) for e in range(mesh.n_edges)])
 
 
+#: CalculiX's peak memory for a shell model of :data:`CCX_REFERENCE_ELEMENTS` 8-node shells (the
+#: hangar template at element_size 0.6 m: 3.05 GB peak resident size; at 1 m, 8,640 elements:
+#: 1.2 GB), and how it grows with the element count (between those two points as n**1.07; the
+#: sparse solver's fill-in grows faster on larger meshes: 1.2 is taken, erring towards refusing)
+CCX_REFERENCE_ELEMENTS, CCX_REFERENCE_BYTES, CCX_MEMORY_EXPONENT = 20736, 3.05e9, 1.2
+
+
+def ccx_memory(n_elements: int) -> float:
+    """About how many bytes CalculiX needs for a static shell model of ``n_elements`` 8-node shells."""
+    return CCX_REFERENCE_BYTES * (max(int(n_elements), 1) / CCX_REFERENCE_ELEMENTS) ** CCX_MEMORY_EXPONENT
+
+
+def _n_elements(mesh, n_el) -> int:
+    fe = np.asarray(mesh.face_edges)
+    return int((n_el[fe[:, 0]].astype(np.int64) * n_el[fe[:, 1]]).sum())
+
+
+def check_size(mesh, n_el, h: float, memory: float | None = None) -> int:
+    """The pre-flight of a shell mesh: the element count that ``n_el`` elements per mesh edge give
+    (known before gmsh meshes anything), refused with :class:`MeshingError` when CalculiX would need
+    more than :data:`cyclidic_cad.structure.solve.MEMORY_SHARE` of ``memory`` (default: this
+    machine's) for it — naming the count, the memory and the smallest element size that fits."""
+    from ..structure.solve import MEMORY_SHARE, machine_memory
+    n = _n_elements(mesh, n_el)
+    memory = machine_memory() if memory is None else memory
+    if memory is None:
+        return n
+    limit = MEMORY_SHARE * memory
+    need = ccx_memory(n)
+    if need > limit:
+        fits = CCX_REFERENCE_ELEMENTS * (limit / CCX_REFERENCE_BYTES) ** (1 / CCX_MEMORY_EXPONENT)
+        h_min = h * math.sqrt(n / fits)
+        raise MeshingError(f"element_size {h:g} m makes {n:,} shell elements, for which CalculiX would need about "
+                           f"{need / 1e9:,.3g} GB ({memory / 1e9:.3g} GB in this machine): use an element_size of at "
+                           f"least {h_min:.3g} m", parameter="element_size")
+    return n
+
+
 def shell_mesh(net, element_size: float, shape=None, verbose: bool = False) -> ShellMesh:
     """Mesh ``net``'s exact faces with 8-node quads of size about ``element_size``.
 
@@ -87,21 +127,25 @@ def shell_mesh(net, element_size: float, shape=None, verbose: bool = False) -> S
     mesh = net.mesh
     res = shape if shape is not None else build_shell(net, solid=False)
     T["shell"] = time.perf_counter() - t0
-    with _LOCK, tempfile.TemporaryDirectory(prefix="cyclidic_gmsh_") as tmp:
-        path = os.path.join(tmp, "net.brep")
-        if not BRepTools.Write_s(res.shell, path):
-            raise OSError("OCCT could not write the BREP file for gmsh")
+    with _LOCK:
         init = False
         try:
-            gmsh.initialize(readConfigFiles=False, interruptible=False)
-            init = True
-            gmsh.option.setNumber("General.Terminal", 1 if verbose else 0)
-            gmsh.option.setNumber("General.NumThreads", 1)
-            gmsh.model.add("net")
-            t1 = time.perf_counter()
-            gmsh.model.occ.importShapes(path, highestDimOnly=False)
-            gmsh.model.occ.synchronize()
-            T["import"] = time.perf_counter() - t1
+            tmp = tempfile.mkdtemp(prefix="cyclidic_gmsh_")
+            try:
+                path = os.path.join(tmp, "net.brep")
+                if not BRepTools.Write_s(res.shell, path):
+                    raise writer_error(path, "OCCT")
+                gmsh.initialize(readConfigFiles=False, interruptible=False)
+                init = True
+                gmsh.option.setNumber("General.Terminal", 1 if verbose else 0)
+                gmsh.option.setNumber("General.NumThreads", 1)
+                gmsh.model.add("net")
+                t1 = time.perf_counter()
+                gmsh.model.occ.importShapes(path, highestDimOnly=False)
+                gmsh.model.occ.synchronize()
+                T["import"] = time.perf_counter() - t1
+            finally:  # gmsh holds the shape now: nothing of the run stays on disk while it meshes
+                shutil.rmtree(tmp, ignore_errors=True)
             t1 = time.perf_counter()
             out = _mesh_in_gmsh(gmsh, net, element_size, T)
             T["mesh"] = time.perf_counter() - t1
@@ -164,6 +208,7 @@ def _mesh_in_gmsh(gmsh, net, h, T):
     for k in np.unique(cls):
         sel = cls == k
         n_el[sel] = max(1, int(math.ceil(length[sel].max() / h - 1e-9)))
+    check_size(mesh, n_el, h)
     for c, e in curve_edge.items():
         gmsh.model.mesh.setTransfiniteCurve(c, int(n_el[e]) + 1)
     # surfaces -> net faces through their boundary curves
@@ -184,7 +229,9 @@ def _mesh_in_gmsh(gmsh, net, h, T):
     try:
         gmsh.model.mesh.generate(2)
     except Exception as exc:
-        raise MeshingError(f"gmsh could not mesh the net: {exc}") from None
+        why = str(exc).strip() or "gmsh stopped without saying why (out of memory?)"
+        raise MeshingError(f"gmsh could not mesh the net into {_n_elements(mesh, n_el):,} elements: {why}",
+                           parameter="element_size") from None
     tags, coords, _ = gmsh.model.mesh.getNodes()
     order = np.argsort(tags)
     tags = tags[order]

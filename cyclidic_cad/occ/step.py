@@ -24,6 +24,7 @@ a cheap validity check of a written file that transfers only the named groups.
 """
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import zlib
@@ -47,6 +48,7 @@ from OCP.XCAFDoc import XCAFDoc_DocumentTool
 from OCP.XSControl import XSControl_WorkSession
 
 from .. import __version__
+from ..atomic import writer_error
 from .export import Model, _unit, as_model, atomic_path, make_document, quiet_messages, saved_static
 
 __all__ = ["export_step", "read_step", "check_step", "StepContents", "StepCheck", "SCHEMAS", "ORIGINATING_SYSTEM",
@@ -221,19 +223,49 @@ def _step_writer(writer, zero_suppress: bool = False):
     return sw
 
 
+@contextlib.contextmanager
+def _named(path):
+    """An ``OSError`` of the file system (no space, file too large) raised while OCCT prints into
+    the file comes out of the stream without a file name: give it ``path``."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.filename is None and exc.errno is not None:
+            raise type(exc)(exc.errno, exc.strerror, os.fspath(path)) from None
+        raise
+
+
 class _Tally:
-    """A binary file that counts and CRC-32s the bytes written through it."""
+    """A binary file that counts and CRC-32s the bytes written through it.
+
+    OCCT prints into it from C++: an exception raised there (a full disk, a file-size limit)
+    would end the process (``terminate called without an active exception``), so a failed
+    write is kept in ``error``, the rest of the text is discarded, and :meth:`check` raises it
+    once OCCT has returned."""
 
     def __init__(self, fh):
-        self.fh, self.bytes, self.crc32 = fh, 0, 0
+        self.fh, self.bytes, self.crc32, self.error = fh, 0, 0, None
 
     def write(self, b):
         self.bytes += len(b)
         self.crc32 = zlib.crc32(b, self.crc32)
-        return self.fh.write(b)
+        if self.error is None:
+            try:
+                self.fh.write(b)
+            except OSError as exc:
+                self.error = exc
+        return len(b)
 
     def flush(self):
-        self.fh.flush()
+        if self.error is None:
+            try:
+                self.fh.flush()
+            except OSError as exc:
+                self.error = exc
+
+    def check(self):
+        if self.error is not None:
+            raise self.error
 
 
 def _write_model(writer, path) -> dict:
@@ -243,10 +275,12 @@ def _write_model(writer, path) -> dict:
     whole, and no line passes through Python); nothing in the text is changed.  Returns the
     manifest (size, CRC-32, the whole file to keep)."""
     sw = _step_writer(writer)
-    with open(path, "wb") as fh:
+    with _named(path), open(path, "wb") as fh:
         t = _Tally(fh)
-        if not sw.Print(t):
-            raise OSError(f"OCCT could not write {path}")
+        ok = sw.Print(t)
+        t.check()
+    if not ok:
+        raise writer_error(path, "OCCT")
     return {"bytes": t.bytes, "crc32": t.crc32, "keep": [(0, t.bytes)]}
 
 
@@ -335,15 +369,18 @@ def _write_model_with_records(writer, path, root_name: str, groups, jobs: int = 
     for i in range(1, n + 1):
         send(i, lib)
     picks = {g.name: set(sample_rule(len(g), SAMPLE_PER_GROUP).tolist()) for g in groups}
-    with open(path, "wb") as fh:
+    with _named(path), open(path, "wb") as fh:
         t = _Tally(fh)
         t.write(b"ISO-10303-21;\n")
-        if not sw.Print(t):
-            raise OSError(f"OCCT could not write {path}")
+        ok = sw.Print(t)
+        t.check()
+        if not ok:
+            raise writer_error(path, "OCCT")
         head = t.bytes
         kept = rec.write(t, keep=lambda tag: tag[0] == "solid" and tag[2] in picks[tag[1]])
         tail = t.bytes
         t.write(b"ENDSEC;\nEND-ISO-10303-21;\n")
+        t.check()
     keep = [(0, head)] + [(head + a, head + b) for a, b in kept] + [(tail, t.bytes)]
     return {"bytes": t.bytes, "crc32": t.crc32, "keep": keep}
 
@@ -353,7 +390,7 @@ def _write_model_buffered(writer, path):
     sw = _step_writer(writer)
     buf = io.BytesIO()
     if not sw.Print(buf):
-        raise OSError(f"OCCT could not write {path}")
+        raise OSError(f"OCCT could not write {path} (into memory)")
     with open(path, "wb") as fh:
         fh.write(buf.getvalue().replace(_ZERO_DECIMALS, b".").replace(b"0.E+00", b"0."))
 

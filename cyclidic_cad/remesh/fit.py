@@ -477,6 +477,11 @@ def fit_surface(mesh: PolygonMesh, *, smoothing="auto", resolution=None,
     used = np.unique(mesh.face_indices)
     h = mesh.mean_edge_length
     U = uv[used]
+    need = order * (order + 1) // 2  # the energy vanishes on polynomials of degree < order
+    if len(used) < need:
+        raise MeshError(f"{mesh.name}: {len(used)} vertices are too few to fit a smooth surface to (at least {need}, "
+                        "spread over the surface): a mesh of a few triangles is not a design surface",
+                        parameter="mesh")
     extent = U.max(0)
     if not np.all(extent > 0):
         raise MeshError(f"{mesh.name}: the parameter image is degenerate", parameter="mesh")
@@ -496,8 +501,9 @@ def fit_surface(mesh: PolygonMesh, *, smoothing="auto", resolution=None,
         try:
             C = splu((AtWA + lam * S).tocsc()).solve(rhs)
         except RuntimeError:
-            raise MeshError(f"{mesh.name}: the fit is singular with {su} x {sv} spans and smoothing {s}: use "
-                            "a positive smoothing or a coarser resolution", parameter="smoothing") from None
+            raise MeshError(f"{mesh.name}: the fit is singular with {su} x {sv} spans, {len(used)} vertices and "
+                            f"smoothing {s}: use a positive smoothing or a coarser resolution",
+                            parameter="smoothing") from None
         r = np.linalg.norm(A @ C - mesh.vertices[used], axis=1)
         if np.sqrt(np.mean(r * r)) <= AUTO_RMS * h:
             break

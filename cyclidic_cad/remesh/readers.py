@@ -272,6 +272,9 @@ def read_off(path, *, tol: Tolerance = DEFAULT_TOLERANCE) -> PolygonMesh:
         i = rest_of_line(i + 1 + size)
     if not faces:
         raise InputFileError(f"{path}: no faces", path=path)
+    if i < n:
+        raise InputFileError(f"{path}:{lines[i]}: the file goes on after the {nf} faces its header announces "
+                             f"({' '.join(toks[i:i + 6])!r}...): a count is wrong, or a face is extra", path=path)
     return _build(path, verts, faces, face_lines, tol)
 
 

@@ -27,8 +27,8 @@ import numpy as np
 
 from ..errors import CyclidicInputError
 
-__all__ = ["find_ccx", "SolverError", "SolverNotFound", "InsufficientSupportError", "CcxResult", "run_ccx",
-           "read_frd", "read_dat"]
+__all__ = ["find_ccx", "SolverError", "SolverNotFound", "InsufficientSupportError", "SolverTimeout",
+           "SolverOutOfMemory", "CcxResult", "run_ccx", "read_frd", "read_dat"]
 
 
 class SolverNotFound(RuntimeError):
@@ -41,6 +41,14 @@ class SolverError(RuntimeError):
 
 class InsufficientSupportError(CyclidicInputError):
     """The stiffness matrix is singular: the supports leave a rigid-body motion free."""
+
+
+class SolverTimeout(CyclidicInputError):
+    """``ccx`` did not finish within the analysis file's ``timeout`` (the user's limit)."""
+
+
+class SolverOutOfMemory(CyclidicInputError):
+    """``ccx`` could not allocate its memory: the model is too large for the machine."""
 
 
 def find_ccx(path: str | None = None) -> str:
@@ -94,8 +102,8 @@ def run_ccx(deck: str, n_nodes: int, ccx: str | None = None, timeout: float = 36
             proc = subprocess.run([exe, "-i", jobname], cwd=tmp, env=env, capture_output=True, text=True,
                                   timeout=timeout)
         except subprocess.TimeoutExpired:
-            raise SolverError(f"ccx did not finish within {timeout:g} s (raise 'timeout' in the analysis file)") \
-                from None
+            raise SolverTimeout(f"timeout: ccx did not finish within {timeout:g} s (raise 'timeout' in the analysis "
+                                "file)", parameter="timeout") from None
         seconds = time.perf_counter() - t0
         out = proc.stdout + proc.stderr
         if keep:
@@ -121,9 +129,13 @@ def _check(out: str, code: int) -> None:
             "the stiffness matrix is singular: the supports do not hold the structure (some rigid-body "
             "motion is free; fix more degrees of freedom, or check symmetry planes)", parameter="supports")
     errs = _ERR.findall(out)
+    if "error allocating memory" in low or "cannot allocate memory" in low:
+        raise SolverOutOfMemory("ccx ran out of memory: the model is too large for this machine (a larger "
+                                "element_size, fewer buckling_modes)", parameter="element_size")
     if errs or code != 0:
-        lines = "\n".join(e.strip() for e in errs[:5]) or out.strip()[-800:]
-        raise SolverError(f"ccx failed (exit status {code}):\n{lines}")
+        last = [ln.strip() for ln in out.strip().splitlines()[-3:] if ln.strip()]
+        lines = "; ".join(e.strip() for e in errs[:3]) or " / ".join(last) or "no message"
+        raise SolverError(f"ccx failed (exit status {code}): {lines}")
 
 
 # ---------------------------------------------------------------------------- .dat

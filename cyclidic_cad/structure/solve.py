@@ -24,7 +24,7 @@ import numpy as np
 from .ccx import InsufficientSupportError, SolverError, run_ccx
 from .deck import support_dofs, write_deck
 from .loads import nodal_forces
-from .spec import AnalysisSpec
+from .spec import AnalysisSpec, StructureInputError
 
 __all__ = ["solve", "StructureResult"]
 
@@ -161,6 +161,50 @@ def check_rigid_body(nodes, fixed: dict) -> None:
             "freedom", parameter="supports")
 
 
+def _tail(text: str) -> str:
+    """The last lines of a solver's output, on one line."""
+    return " / ".join(ln.strip() for ln in text.strip().splitlines()[-3:] if ln.strip()) or "no output"
+
+
+def free_dofs(model, fixed: dict) -> int:
+    """Degrees of freedom of ``model`` (6 per node) that no support fixes."""
+    return 6 * int(model.n_nodes) - sum(len(d) for d in fixed.values())
+
+
+def check_modes(model, spec: AnalysisSpec, fixed: dict) -> None:
+    """A buckling analysis asks for fewer load factors than the model has free degrees of freedom
+    (ARPACK finds fewer eigenvalues than the problem's size; CalculiX would fail allocating its
+    Krylov space instead)."""
+    if "buckling" not in spec.analyses:
+        return
+    n = free_dofs(model, fixed)
+    k = int(spec.buckling_modes)
+    if k >= n:
+        raise StructureInputError(f"buckling_modes {k:,}: the model has {n:,} free degrees of freedom, so at most "
+                                  f"{max(n - 1, 0):,} load factors", parameter="buckling_modes")
+    ncv = min(4 * k, n)   # CalculiX's Krylov space: 4 vectors per mode, at most the problem's size
+    need = 8.0 * (ncv * n + ncv * (ncv + 8))
+    memory = machine_memory()
+    if memory is not None and need > MEMORY_SHARE * memory:
+        fits = int(MEMORY_SHARE * memory / (8.0 * 4 * n + 1))
+        raise StructureInputError(f"buckling_modes {k:,}: CalculiX's eigenvalue solver would need about "
+                                  f"{need / 1e9:,.3g} GB for them ({memory / 1e9:.3g} GB in this machine); at most "
+                                  f"about {max(fits, 1):,} modes fit", parameter="buckling_modes")
+
+
+#: the share of the machine's memory an analysis may ask CalculiX for
+MEMORY_SHARE = 0.75
+
+
+def machine_memory() -> float | None:
+    """The machine's physical memory in bytes (None where unknown)."""
+    try:
+        import os
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not Linux
+        return None
+
+
 def solve(model, spec: AnalysisSpec, mesh, ccx: str | None = None, threads: int = 1, keep: str | None = None,
           title: str = "cyclidic_cad") -> StructureResult:
     """Loads, deck, ``ccx`` and results for ``model`` (a ShellMesh or BeamModel of the net whose
@@ -173,6 +217,7 @@ def solve(model, spec: AnalysisSpec, mesh, ccx: str | None = None, threads: int 
     fixed = support_dofs(model, spec, mesh)
     T["loads"] = time.perf_counter() - t0
     check_rigid_body(model.nodes, fixed)
+    check_modes(model, spec, fixed)
     t0 = time.perf_counter()
     deck = write_deck(model, spec, F, fixed, title)
     T["deck"] = time.perf_counter() - t0
@@ -184,7 +229,7 @@ def solve(model, spec: AnalysisSpec, mesh, ccx: str | None = None, threads: int 
     st = res.results
     if "static" in spec.analyses:
         if "U" not in st:
-            raise SolverError("ccx wrote no displacements for the static step:\n" + res.stdout[-800:])
+            raise SolverError("ccx wrote no displacements for the static step: " + _tail(res.stdout))
         out.U = st["U"]
         out.S = st.get("S")
         # CalculiX's RF is the internal force at the node (K u): the reaction plus the load applied there
@@ -211,7 +256,7 @@ def solve(model, spec: AnalysisSpec, mesh, ccx: str | None = None, threads: int 
                 "the supports leave a mechanism free (fix more degrees of freedom)", parameter="supports")
     if "buckling" in spec.analyses:
         if "factors" not in st:
-            raise SolverError("ccx wrote no buckling factors:\n" + res.stdout[-800:])
+            raise SolverError("ccx wrote no buckling factors: " + _tail(res.stdout))
         b = st
         out.buckling_factors = np.asarray(b["factors"], float)
         if b.get("modes"):
