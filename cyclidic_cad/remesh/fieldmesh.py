@@ -535,6 +535,8 @@ def _manifold_piece(quads, area):
     from scipy.sparse.csgraph import connected_components
     m = len(quads)
     keep = np.ones(m, dtype=bool)
+    if m == 0:
+        return keep
     for _ in range(8):
         f = np.nonzero(keep)[0]
         q = quads[f]
