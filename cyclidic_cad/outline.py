@@ -27,6 +27,8 @@ corners a loop is one smooth piece (:meth:`Outline.pieces`), interpolated by one
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import CyclidicInputError
@@ -443,23 +445,38 @@ def _footprint_dxf(path, flatten: float) -> list:
     except ImportError:
         raise OutlineError("reading a DXF outline needs ezdxf: pip install 'cyclidic-cad[dxf]'",
                            parameter="outline") from None
-    try:
-        doc = ezdxf.readfile(str(path))
-    except (OSError, ezdxf.DXFError) as exc:
-        raise OutlineError(f"{path}: not a readable DXF file ({exc})", parameter="outline") from None
     from ezdxf import bbox
     from ezdxf import path as dxfpath
-    if not flatten:
-        box = bbox.extents(doc.modelspace())
-        flatten = (float(max(box.size.x, box.size.y)) if box.has_data else 1.0) / 20000.0
+
+    def unreadable(exc, what="not a readable DXF file"):
+        why = " ".join(str(exc).split()) or type(exc).__name__
+        return OutlineError(f"{path}: {what} ({why})", parameter="outline")
+
+    # ezdxf meets a damaged file with whatever its parser raises (DXFError, but also ValueError,
+    # IndexError, StopIteration ...): every failure inside the library is the file's
+    try:
+        doc = ezdxf.readfile(str(path))
+        if not flatten:
+            box = bbox.extents(doc.modelspace())
+            flatten = (float(max(box.size.x, box.size.y)) if box.has_data else 1.0) / 20000.0
+    except Exception as exc:  # noqa: BLE001 - see above
+        raise unreadable(exc) from None
+    if not (math.isfinite(flatten) and flatten > 0):
+        raise OutlineError(f"{path}: the drawing's extents are not finite", parameter="outline")
     loops = []
     for e in doc.modelspace():
-        kind = e.dxftype()
-        closed = (kind in ("LWPOLYLINE", "POLYLINE") and e.is_closed) or kind in ("CIRCLE", "ELLIPSE") or \
-            (kind == "SPLINE" and e.closed)
-        if not closed:
-            continue
-        P = np.array([[v.x, v.y] for v in dxfpath.make_path(e).flattening(flatten)], dtype=float)
+        try:
+            kind = e.dxftype()
+            closed = (kind in ("LWPOLYLINE", "POLYLINE") and e.is_closed) or kind in ("CIRCLE", "ELLIPSE") or \
+                (kind == "SPLINE" and e.closed)
+            if not closed:
+                continue
+            P = np.array([[v.x, v.y] for v in dxfpath.make_path(e).flattening(flatten)], dtype=float)
+        except Exception as exc:  # noqa: BLE001 - a damaged entity
+            raise unreadable(exc, f"entity {getattr(e.dxf, 'handle', '?')} cannot be read as a curve") from None
+        if not np.isfinite(P).all():
+            raise OutlineError(f"{path}: {kind} {e.dxf.handle} has a coordinate that is not finite",
+                               parameter="outline")
         if len(P) > 1 and np.allclose(P[0], P[-1]):
             P = P[:-1]
         if len(P) >= 3:

@@ -273,7 +273,13 @@ def _message(exc: CyclidicInputError, source: str | None) -> str:
                    and not (q.startswith("parameter ") and q.split(" ", 1)[1].strip("'") in msg)]
         if missing:
             msg = f"{msg} [{', '.join(missing)}]"
-    return f"{PROG}: error: {prefix}{msg}"
+    return f"{PROG}: error: {prefix}{_one_line(msg)}"
+
+
+def _one_line(text: str) -> str:
+    """A message as one line: a library's line breaks (ezdxf's, numpy's) become spaces."""
+    import re
+    return re.sub(r"\s*[\r\n]+\s*", " ", str(text)).strip()
 
 
 def _fmt(x):
@@ -726,7 +732,7 @@ def _report(exc: BaseException, source, err) -> int:
         if not os_error_is_input(exc):
             return _internal(exc, err)
         where = exc.filename if exc.filename is not None else ""
-        err.write(f"{PROG}: error: {where}{': ' if where else ''}{exc.strerror or exc}\n")
+        err.write(f"{PROG}: error: {where}{': ' if where else ''}{_one_line(exc.strerror or exc)}\n")
         return 2
     return _internal(exc, err)
 
@@ -760,7 +766,7 @@ class _numpy_quiet:
 
 
 def _internal(exc, err):
-    err.write(f"{PROG}: internal error: {type(exc).__name__}: {exc}\n")
+    err.write(f"{PROG}: internal error: {type(exc).__name__}: {_one_line(exc)}\n")
     if os.environ.get("CYCLIDIC_DEBUG"):
         traceback.print_exception(exc, file=err)
     else:

@@ -173,3 +173,37 @@ def test_any_analysis_file_is_analysed_or_refused_in_one_line(tmp_path):
 
     one()
     assert counts[0] > 0 and counts[2] > 0, counts
+
+
+# ---------------------------------------------------------------------- outline files
+def _outline_seeds(tmp):
+    loop = [[0.0, 5.0], [20.0, 5.0], [22.0, 18.0], [20.0, 30.0], [0.0, 30.0]]
+    out = {"json": json.dumps({"footprint": loop, "holes": [[[8, 12], [12, 12], [12, 16], [8, 16]]]}).encode()}
+    ezdxf = pytest.importorskip("ezdxf")
+    doc = ezdxf.new()
+    doc.modelspace().add_lwpolyline(loop, close=True)
+    doc.modelspace().add_circle((10, 14), 2)
+    p = os.path.join(tmp, "o.dxf")
+    doc.saveas(p)
+    with open(p, "rb") as fh:
+        out["dxf"] = fh.read()
+    return out
+
+
+@pytest.mark.parametrize("ext", ["json", "dxf"])
+def test_a_damaged_outline_file_trims_or_is_refused_in_one_line(tmp_path, ext):
+    """The footprint readers behind ``--outline FILE`` (a few examples: a valid one is a build)."""
+    seed = _outline_seeds(str(tmp_path))[ext]
+    k = [0]
+
+    @settings(FUZZ, max_examples=8)
+    @given(data=damaged(seed))
+    def one(data):
+        k[0] += 1
+        p = tmp_path / f"o{k[0]}.{ext}"
+        p.write_bytes(data)
+        out = tmp_path / f"out{k[0]}"
+        _judge(["build", "creased_vault", "--outline", p, "--panels", "none", "--format", "step", "--no-step-check",
+                "--out", out, "-q"], out)
+
+    one()
