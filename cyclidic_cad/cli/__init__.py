@@ -14,11 +14,9 @@ vertex or parameter), 1 internal error.  See ``docs/cli.md``.
 """
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import sys
-import traceback
 
 from ..errors import CyclidicInputError
 
@@ -31,22 +29,34 @@ class _BadInput(Exception):
     """Raised by the argument parser instead of exiting (so main() owns the exit status)."""
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise _BadInput(f"{self.prog}: {message}")
+def _parser_class():
+    """The argument parser class (argparse is imported here, not with the module: ``import
+    cyclidic_cad.cli`` must stay light so that the program's signal handlers come first)."""
+    import argparse
+
+    class _Parser(argparse.ArgumentParser):
+        def error(self, message):
+            raise _BadInput(f"{self.prog}: {message}")
+    return _Parser
 
 
 def _set_pair(text):
     if "=" not in text:
+        import argparse
         raise argparse.ArgumentTypeError(f"--set needs NAME=VALUE, got {text!r}")
     k, v = text.split("=", 1)
     if not k.strip():
+        import argparse
         raise argparse.ArgumentTypeError(f"--set needs NAME=VALUE, got {text!r}")
     return k.strip(), v.strip()
 
 
-def parser() -> argparse.ArgumentParser:
+def parser():
+    """The ``cyclidic-cad`` argument parser (``argparse.ArgumentParser``)."""
+    import argparse
+
     from .pipeline import FORMATS
+    _Parser = _parser_class()
     p = _Parser(prog=PROG, description="Fabrication-aware architectural geometry: circular quad meshes -> "
                 "generalized cyclidic nets with exact creases -> exact Dupin-cyclide NURBS, planar panels, "
                 "torsion-free beams -> STEP.",
@@ -768,6 +778,7 @@ class _numpy_quiet:
 def _internal(exc, err):
     err.write(f"{PROG}: internal error: {type(exc).__name__}: {_one_line(exc)}\n")
     if os.environ.get("CYCLIDIC_DEBUG"):
+        import traceback
         traceback.print_exception(exc, file=err)
     else:
         err.write(f"{PROG}: (set CYCLIDIC_DEBUG=1 for the traceback)\n")

@@ -129,10 +129,10 @@ def test_a_signal_before_the_command_runs_is_one_line_and_128_plus_n(tmp_path):
 def test_importing_the_command_line_loads_no_numpy(tmp_path):
     """The program's handlers are in place before anything heavy is imported: ``import
     cyclidic_cad.cli`` (what the ``cyclidic-cad`` script does first) imports neither numpy nor
-    scipy, and ``run`` installs the handlers as its first step."""
+    scipy (not even argparse), and ``run`` installs the handlers as its first step."""
     code = ("import sys\n"
             "import cyclidic_cad.cli\n"
-            "print(sorted(m for m in ('numpy', 'scipy', 'OCP') if m in sys.modules))\n")
+            "print(sorted(m for m in ('numpy', 'scipy', 'OCP', 'argparse') if m in sys.modules))\n")
     r = _program(code, tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]", r.stdout
