@@ -149,20 +149,16 @@ def _default_tangent(mesh: QuadMesh, face: int, k: int, n) -> np.ndarray:
 
 
 def _corner_left(quads, k):
-    """Left factor ``L_k: (m, 3, 3)`` with ``F_k = L_k F_0 P^k`` for corner ``k`` (0..3) of
-    every face (``k: (m,)`` int)."""
-    q = quads
-    m = len(q)
-    L = np.broadcast_to(np.eye(3), (m, 3, 3)).copy()
-    k = np.asarray(k)
-    h01 = reflection_matrices(unit(q[:, 1] - q[:, 0]))
-    h03 = reflection_matrices(unit(q[:, 3] - q[:, 0]))
-    h12 = reflection_matrices(unit(q[:, 2] - q[:, 1]))
-    L[k == 1] = h01[k == 1]
-    L[k == 3] = h03[k == 3]
-    sel = k == 2
-    L[sel] = h12[sel] @ h01[sel]
-    return L
+    """Left factor ``L_k: (..., m, 3, 3)`` with ``F_k = L_k F_0 P^k`` for corner ``k`` (0..3) of
+    every face of ``quads: (..., m, 4, 3)`` (``k: (m,)`` int; leading axes: a batch of vertex
+    positions, as the openings' Jacobians evaluate them)."""
+    q = np.asarray(quads, dtype=float)
+    k = np.asarray(k)[..., None, None]
+    h01 = reflection_matrices(unit(q[..., 1, :] - q[..., 0, :]))
+    h03 = reflection_matrices(unit(q[..., 3, :] - q[..., 0, :]))
+    h12 = reflection_matrices(unit(q[..., 2, :] - q[..., 1, :]))
+    eye = np.broadcast_to(np.eye(3), h01.shape)
+    return np.where(k == 1, h01, np.where(k == 3, h03, np.where(k == 2, h12 @ h01, eye)))
 
 
 def _parity(k):
@@ -170,14 +166,15 @@ def _parity(k):
 
 
 def corner_frames(quads, F0):
-    """All four corner frames ``(m, 4, 3, 3)`` of faces ``quads: (m, 4, 3)`` from their corner-0
-    frames ``F0: (m, 3, 3)``."""
-    m = len(quads)
-    out = np.empty((m, 4, 3, 3))
+    """All four corner frames ``(..., m, 4, 3, 3)`` of faces ``quads: (..., m, 4, 3)`` from their
+    corner-0 frames ``F0: (..., m, 3, 3)``."""
+    quads = np.asarray(quads, dtype=float)
+    m = quads.shape[-3]
+    out = np.empty(quads.shape[:-2] + (4, 3, 3))
     for k in range(4):
         L = _corner_left(quads, np.full(m, k))
         Fk = L @ F0
-        out[:, k] = Fk @ SWAP if k % 2 else Fk
+        out[..., k, :, :] = Fk @ SWAP if k % 2 else Fk
     return out
 
 

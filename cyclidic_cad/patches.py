@@ -75,7 +75,7 @@ def cyclide_control_nets(quads, t1, t2):
     Parameters
     ----------
     quads: (m, 4, 3) float
-        Circular quads, corners in cyclic order.
+        Circular quads, corners in cyclic order (leading axes broadcast: ``(..., m, 4, 3)``).
     t1, t2: (m, 3) float
         Unit tangents at corner 0 of the arcs towards corner 1 and corner 3 (orthogonal).
 
@@ -89,16 +89,16 @@ def cyclide_control_nets(quads, t1, t2):
     q = np.asarray(quads, dtype=float)
     t1 = np.asarray(t1, dtype=float)
     t2 = np.asarray(t2, dtype=float)
-    v0, v1, v2, v3 = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    m = len(q)
-    ones = np.ones((m, 1))
-    Q = np.empty((m, 3, 3, 4))
-    Q[:, 0, 0] = np.concatenate([v0, ones], axis=1)
-    Q[:, 2, 0] = np.concatenate([v1, ones], axis=1)
-    Q[:, 0, 2] = np.concatenate([v3, ones], axis=1)
-    Q[:, 1, 0] = arc_middle(v0, t1, v1)
-    Q[:, 0, 1] = arc_middle(v0, t2, v3)
-    c01, c03 = Q[:, 1, 0, 3], Q[:, 0, 1, 3]
+    v0, v1, v2, v3 = q[..., 0, :], q[..., 1, :], q[..., 2, :], q[..., 3, :]
+    lead = q.shape[:-2]                       # (m,), or (batch, m) for the openings' Jacobians
+    ones = np.ones(lead + (1,))
+    Q = np.empty(lead + (3, 3, 4))
+    Q[..., 0, 0, :] = np.concatenate([v0, ones], axis=-1)
+    Q[..., 2, 0, :] = np.concatenate([v1, ones], axis=-1)
+    Q[..., 0, 2, :] = np.concatenate([v3, ones], axis=-1)
+    Q[..., 1, 0, :] = arc_middle(v0, t1, v1)
+    Q[..., 0, 1, :] = arc_middle(v0, t2, v3)
+    c01, c03 = Q[..., 1, 0, 3], Q[..., 0, 1, 3]
     n0 = np.cross(t1, t2)
     centre, axis, _ = circumcircles(v0, v1, v3)
     # signed areas in the circle's plane
@@ -107,7 +107,7 @@ def cyclide_control_nets(quads, t1, t2):
     f2 = a123 / _signed_area(v0, v1, v2, axis)
     # p~ = s (p, 1), s = n0.a: the tangent plane at v0 meets the circle's axis at p
     s = dot(n0, axis)
-    g = s[:, None] * (centre - v0) + dot(n0, v0 - centre)[:, None] * axis  # s (p - v0)
+    g = s[..., None] * (centre - v0) + dot(n0, v0 - centre)[..., None] * axis  # s (p - v0)
     d01 = norm(v1 - v0)
     d03 = norm(v3 - v0)
     lam1 = 2.0 * dot(g, t1) / d01
@@ -116,13 +116,13 @@ def cyclide_control_nets(quads, t1, t2):
     with np.errstate(divide="ignore", invalid="ignore"):
         e1 = -lam0 / lam1
         f1 = -lam0 / lam2
-    e = np.stack([np.ones(m), e1, e2], axis=1)
-    f = np.stack([np.ones(m), f1, f2], axis=1)
+    e = np.stack([np.ones(lead), e1, e2], axis=-1)
+    f = np.stack([np.ones(lead), f1, f2], axis=-1)
     # Q_ij = f_j Q_i0 + e_i Q_0j - e_i f_j Q_00 for the interior and far boundaries
-    row0 = Q[:, :, 0]  # (m, 3, 4) Q_i0
-    col0 = Q[:, 0, :]  # (m, 3, 4) Q_0j
-    Q[:] = (f[:, None, :, None] * row0[:, :, None, :] + e[:, :, None, None] * col0[:, None, :, :]
-            - (e[:, :, None] * f[:, None, :])[..., None] * Q[:, 0, 0][:, None, None, :])
+    row0 = Q[..., :, 0, :]  # (..., 3, 4) Q_i0
+    col0 = Q[..., 0, :, :]  # (..., 3, 4) Q_0j
+    Q[:] = (f[..., None, :, None] * row0[..., :, None, :] + e[..., :, None, None] * col0[..., None, :, :]
+            - (e[..., :, None] * f[..., None, :])[..., None] * Q[..., 0, 0, :][..., None, None, :])
     return Q, e, f
 
 

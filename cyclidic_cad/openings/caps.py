@@ -44,7 +44,7 @@ import numpy as np
 from ..arcs import arc_middle, arc_points
 from ..frames import corner_frames
 from ..mesh import QuadMesh
-from .holonomy import Crossings, central_difference_jacobian, seed_path
+from .holonomy import Crossings, batched_central_difference_jacobian, seed_path
 
 __all__ = ["Cap", "loop_sides", "fit_cap", "fit_sphere", "fit_plane", "CapConstraint", "CAP_KINDS"]
 
@@ -94,31 +94,49 @@ def loop_sides(mesh: QuadMesh, opening) -> tuple[np.ndarray, np.ndarray]:
     return fs, ss
 
 
-def fit_sphere(P) -> tuple[np.ndarray, float]:
-    """Least-squares (algebraic) sphere through ``P: (k, 3)``: ``(centre (3,), radius)``."""
-    g = P.mean(axis=0)
-    s = float(np.linalg.norm(P - g, axis=1).max()) or 1.0
-    Q = (P - g) / s
-    M = np.concatenate([Q, np.ones((len(Q), 1))], axis=1)
-    sol, *_ = np.linalg.lstsq(M, -(Q * Q).sum(axis=1), rcond=None)
-    c = -sol[:3] / 2.0
-    r2 = float(c @ c - sol[3])
-    return g + s * c, s * float(np.sqrt(max(r2, 0.0)))
+def fit_sphere(P):
+    """Least-squares (algebraic) sphere through ``P: (k, 3)``: ``(centre (3,), radius)``; for a
+    batch ``P: (..., k, 3)`` the centres ``(..., 3)`` and radii ``(...)`` (an orthogonal
+    factorisation of the normalised system, so a batch gives what one at a time gives)."""
+    P = np.asarray(P, dtype=float)
+    g = P.mean(axis=-2)
+    s = np.linalg.norm(P - g[..., None, :], axis=-1).max(axis=-1)
+    s = np.where(s > 0, s, 1.0)
+    Q = (P - g[..., None, :]) / s[..., None, None]
+    M = np.concatenate([Q, np.ones(Q.shape[:-1] + (1,))], axis=-1)       # (..., k, 4)
+    Qm, R = np.linalg.qr(M)
+    sol = np.linalg.solve(R, np.einsum("...ki,...k->...i", Qm, -(Q * Q).sum(axis=-1))[..., None])[..., 0]
+    c = -sol[..., :3] / 2.0
+    r2 = np.einsum("...i,...i->...", c, c) - sol[..., 3]
+    centre, radius = g + s[..., None] * c, s * np.sqrt(np.maximum(r2, 0.0))
+    if P.ndim == 2:
+        return centre, float(radius)
+    return centre, radius
 
 
-def fit_plane(P) -> tuple[np.ndarray, np.ndarray]:
-    """Least-squares plane through ``P: (k, 3)``: ``(point (3,), unit normal (3,))``."""
-    g = P.mean(axis=0)
-    _, _, vt = np.linalg.svd(P - g)
-    return g, vt[2]
+def fit_plane(P):
+    """Least-squares plane through ``P: (k, 3)`` (or a batch ``(..., k, 3)``): ``(point (..., 3),
+    unit normal (..., 3))``."""
+    P = np.asarray(P, dtype=float)
+    g = P.mean(axis=-2)
+    _, _, vt = np.linalg.svd(P - g[..., None, :])
+    return g, vt[..., 2, :]
 
 
-def _distances(P, kind):
+def _distances(P, kind, loop: int | None = None):
+    """Signed distances ``(..., k)`` of ``P: (..., k, 3)`` from their sphere (plane) and the fit.
+    ``loop``: the first ``loop`` points are a polygon in order; a plane's normal is then turned
+    to follow its winding (the SVD's sign would be arbitrary between nearby positions)."""
+    P = np.asarray(P, dtype=float)
     if kind == "sphere":
         c, r = fit_sphere(P)
-        return np.linalg.norm(P - c, axis=1) - r, (c, r)
+        return np.linalg.norm(P - np.asarray(c)[..., None, :], axis=-1) - np.asarray(r)[..., None], (c, r)
     g, nrm = fit_plane(P)
-    return (P - g) @ nrm, (g, nrm)
+    if loop:
+        W = P[..., :loop, :] - g[..., None, :]
+        wind = np.cross(W, np.roll(W, -1, axis=-2)).sum(axis=-2)
+        nrm = np.where(np.einsum("...i,...i->...", nrm, wind)[..., None] < 0, -nrm, nrm)
+    return np.einsum("...ki,...i->...k", P - g[..., None, :], nrm), (g, nrm)
 
 
 def fit_cap(net, opening, kind: str = "sphere", samples: int = 9) -> Cap:
@@ -167,7 +185,6 @@ class CapConstraint:
         pf, ps = seed_path(mesh, seed_face, int(opening.ring_faces[0]))
         self.path = Crossings(mesh, pf, ps, edge_angles)
         self.seed = np.asarray(seed_matrix, dtype=float)
-        self.faces_all = mesh.faces
         fs, ss = loop_sides(mesh, opening)
         chain = list(opening.ring_faces.tolist())
         self.chain_index = np.array([chain.index(int(f)) for f in fs])
@@ -175,32 +192,46 @@ class CapConstraint:
         self.rows = 2 * len(fs)
         self.target = float(target)
         self.step = float(step)
-        verts = [self.ring.vertices, self.path.vertices]
+        verts = [self.ring.vertices, self.path.vertices, mesh.faces[fs].reshape(-1)]
         if not len(pf):
             verts.append(mesh.faces[int(seed_face)])
         self.vertices = np.unique(np.concatenate(verts))
+        self.ring_l, self.path_l = self.ring.local(self.vertices), self.path.local(self.vertices)
+        self.fv_l = np.searchsorted(self.vertices, mesh.faces[fs])             # (L, 4)
 
     def points(self, X) -> np.ndarray:
         """``(2L, 3)``: loop vertices then arc midpoints for positions ``X: (n, 3)``."""
-        F = self.path.A(X) @ self.seed @ self.path.B
-        F0 = self.ring.chain_frames(X, F)[self.chain_index]            # (L, 3, 3)
-        q = X[self.faces_all[self.fs]]                                   # (L, 4, 3)
-        cf = corner_frames(q, F0)                                        # (L, 4, 3, 3)
+        X = np.asarray(X, dtype=float)
+        return self._points(X[..., self.vertices, :])
+
+    def _points(self, Xl) -> np.ndarray:
+        """:meth:`points` from the positions ``Xl: (..., p, 3)`` of :attr:`vertices` only."""
+        F = self.path_l.A(Xl) @ self.seed @ self.path_l.B
+        F0 = self.ring_l.chain_frames(Xl, F)[..., self.chain_index, :, :]    # (..., L, 3, 3)
+        q = Xl[..., self.fv_l, :]                                             # (..., L, 4, 3)
+        cf = corner_frames(q, F0)                                             # (..., L, 4, 3, 3)
         k = np.arange(len(self.fs))
-        T = cf[k, self.ss, :, 0]                                         # Tn at the side's start
-        p0 = q[k, self.ss]
-        p2 = q[k, (self.ss + 1) % 4]
+        T = cf[..., 0][..., k, self.ss, :]                                    # Tn at the side's start
+        p0 = q[..., k, self.ss, :]
+        p2 = q[..., k, (self.ss + 1) % 4, :]
         q1 = arc_middle(p0, T, p2)
-        h0 = np.concatenate([p0, np.ones((len(k), 1))], axis=1)
-        h2 = np.concatenate([p2, np.ones((len(k), 1))], axis=1)
-        mid = arc_points(h0, q1, h2, np.array([0.5]))[:, 0]
-        return np.concatenate([p0, mid])
+        ones = np.ones(p0.shape[:-1] + (1,))
+        mid = arc_points(np.concatenate([p0, ones], axis=-1), q1, np.concatenate([p2, ones], axis=-1),
+                         np.array([0.5]))[..., 0, :]
+        return np.concatenate([p0, mid], axis=-2)
+
+    def values(self, Xl) -> np.ndarray:
+        """``(..., 2L)``: the rows for positions ``Xl: (..., p, 3)`` of :attr:`vertices`."""
+        P = self._points(Xl)
+        size = np.linalg.norm(P - P.mean(axis=-2)[..., None, :], axis=-1).max(axis=-1)
+        d, _ = _distances(P, self.kind, loop=len(self.fs))
+        return d / size[..., None]
 
     def value(self, X) -> np.ndarray:
-        P = self.points(X)
-        size = float(np.linalg.norm(P - P.mean(axis=0), axis=1).max())
-        d, _ = _distances(P, self.kind)
-        return d / size
+        return self.values(np.asarray(X, dtype=float)[self.vertices])
 
     def jacobian(self, X, movable=None):
-        return central_difference_jacobian(self.value, X, self.vertices, self.step, movable)
+        """``(r, rows, cols, vals)``: the rows and their central differences with respect to the
+        coordinates of :attr:`vertices` (``movable: (n,) bool`` restricts them), every perturbed
+        position evaluated in one batch (:func:`~.holonomy.batched_central_difference_jacobian`)."""
+        return batched_central_difference_jacobian(self.values, X, self.vertices, self.step, movable)

@@ -38,7 +38,8 @@ from scipy.sparse import coo_matrix
 from ..frames import SWAP, _corner_left, _parity, crease_matrix
 from ..mesh import QuadMesh
 
-__all__ = ["Crossings", "seed_path", "HolonomyConstraint", "loop_factors", "rotation_angle_axis"]
+__all__ = ["Crossings", "seed_path", "HolonomyConstraint", "loop_factors", "rotation_angle_axis",
+           "central_difference_jacobian", "batched_central_difference_jacobian"]
 
 
 class Crossings:
@@ -72,31 +73,46 @@ class Crossings:
             if k else np.zeros(0, dtype=np.int64)
 
     def A(self, X) -> np.ndarray:
-        """``(3, 3)``: the position-dependent factor for vertex positions ``X: (n, 3)``."""
+        """``(..., 3, 3)``: the position-dependent factor for vertex positions ``X: (..., n, 3)``
+        (leading axes: a batch of positions)."""
+        X = np.asarray(X, dtype=float)
+        A = np.broadcast_to(np.eye(3), X.shape[:-2] + (3, 3)).copy()
         if not len(self.faces):
-            return np.eye(3)
-        Ls = _corner_left(X[self.face_vertices], self.sides)          # (k, 3, 3)
-        Lr = _corner_left(X[self.next_vertices], self.r)
-        A = np.eye(3)
+            return A
+        Ls = _corner_left(X[..., self.face_vertices, :], self.sides)          # (..., k, 3, 3)
+        LrT = np.swapaxes(_corner_left(X[..., self.next_vertices, :], self.r), -1, -2)
         for j in range(len(self.faces)):
-            A = Lr[j].T @ (Ls[j] @ A)
+            A = LrT[..., j, :, :] @ (Ls[..., j, :, :] @ A)
         return A
 
     def factors(self, X):
         return self.A(X), self.B
 
     def chain_frames(self, X, F) -> np.ndarray:
-        """``(k, 3, 3)``: corner-0 frames of ``faces[0..k-1]`` when the first has ``F: (3, 3)``."""
+        """``(..., k, 3, 3)``: corner-0 frames of ``faces[0..k-1]`` when the first has ``F: (..., 3,
+        3)``, for positions ``X: (..., n, 3)``."""
+        X = np.asarray(X, dtype=float)
         k = len(self.faces)
-        out = np.empty((k, 3, 3))
+        out = np.empty(np.broadcast_shapes(X.shape[:-2], np.shape(F)[:-2]) + (k, 3, 3))
         if not k:
             return out
-        Ls = _corner_left(X[self.face_vertices], self.sides)
-        Lr = _corner_left(X[self.next_vertices], self.r)
-        out[0] = F
+        Ls = _corner_left(X[..., self.face_vertices, :], self.sides)
+        LrT = np.swapaxes(_corner_left(X[..., self.next_vertices, :], self.r), -1, -2)
+        right = self.Ps @ self.K @ self.Pr                                      # (k, 3, 3)
+        out[..., 0, :, :] = F
         for j in range(k - 1):
-            out[j + 1] = Lr[j].T @ Ls[j] @ out[j] @ self.Ps[j] @ self.K[j] @ self.Pr[j]
+            out[..., j + 1, :, :] = LrT[..., j, :, :] @ Ls[..., j, :, :] @ out[..., j, :, :] @ right[j]
         return out
+
+    def local(self, vertices) -> "Crossings":
+        """The same crossings with their vertex indices into the sorted ``vertices: (p,)`` instead
+        of the mesh's (every vertex of the crossings must be among them)."""
+        c = object.__new__(Crossings)
+        c.__dict__.update(self.__dict__)
+        c.face_vertices = np.searchsorted(vertices, self.face_vertices)
+        c.next_vertices = np.searchsorted(vertices, self.next_vertices)
+        c.vertices = np.searchsorted(vertices, self.vertices)
+        return c
 
 
 def loop_factors(mesh: QuadMesh, opening, X=None, edge_angles=None):
@@ -175,25 +191,65 @@ class HolonomyConstraint:
         self.vertices = np.union1d(self.loop.vertices, self.path.vertices)
         if not len(pf):
             self.vertices = np.union1d(self.vertices, mesh.faces[self.seed_face])
+        self.loop_l, self.path_l = self.loop.local(self.vertices), self.path.local(self.vertices)
 
     def frame(self, X) -> np.ndarray:
         """``(3, 3)``: corner-0 frame of the ring's first face."""
         return self.path.A(X) @ self.seed @ self.path.B
 
+    def values(self, Xl) -> np.ndarray:
+        """``(..., 9)``: ``A_loop F B_loop - F`` for the positions ``Xl: (..., p, 3)`` of
+        :attr:`vertices` (leading axes: a batch)."""
+        F = self.path_l.A(Xl) @ self.seed @ self.path_l.B
+        return (self.loop_l.A(Xl) @ F @ self.loop_l.B - F).reshape(F.shape[:-2] + (9,))
+
     def value(self, X) -> np.ndarray:
         """``(9,)``: ``A_loop F B_loop - F`` for positions ``X: (n, 3)``."""
-        F = self.frame(X)
-        return (self.loop.A(X) @ F @ self.loop.B - F).reshape(-1)
+        return self.values(np.asarray(X, dtype=float)[self.vertices])
 
     def jacobian(self, X, movable=None):
         """``(r (9,), rows, cols, vals)``: residual and central-difference derivatives with respect
         to the coordinates (column ``3 v + i``) of the ring's and path's vertices (``movable: (n,)
-        bool`` restricts them)."""
-        return central_difference_jacobian(self.value, X, self.vertices, self.step, movable)
+        bool`` restricts them), every perturbed position in one batch."""
+        return batched_central_difference_jacobian(self.values, X, self.vertices, self.step, movable)
 
     def residual(self, X) -> float:
         """``max |value(X)|``."""
         return float(np.abs(self.value(X)).max())
+
+
+#: perturbed positions evaluated per call of a batched constraint
+BATCH = 256
+
+
+def batched_central_difference_jacobian(values, X, vertices, step: float, movable=None, batch: int = BATCH):
+    """:func:`central_difference_jacobian` — the same differences, ``(value(X + h e) - value(X - h
+    e)) / 2h`` for every coordinate of ``vertices`` — with all the perturbed positions evaluated
+    together: ``values(Xl: (B, p, 3)) -> (B, k)`` takes the positions of ``vertices: (p,)`` only,
+    ``batch`` of them per call.  The per-vertex loop made one Python-level evaluation per
+    coordinate and sign (80 % of an openings build's time, issue 25)."""
+    X = np.asarray(X, dtype=float)
+    vertices = np.asarray(vertices, dtype=np.int64)
+    Xl = X[vertices]
+    r = values(Xl)
+    sel = np.arange(len(vertices)) if movable is None else np.nonzero(movable[vertices])[0]
+    local = (3 * sel[:, None] + np.arange(3)).reshape(-1)         # the loop version's order
+    k = len(r)
+    if not len(local):
+        return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    d = np.empty((len(local), k))
+    for a in range(0, len(local), batch):
+        c = local[a:a + batch]
+        b = len(c)
+        Xb = np.broadcast_to(Xl, (2 * b,) + Xl.shape).copy()
+        flat = Xb.reshape(2 * b, -1)
+        x0 = Xl.reshape(-1)[c]
+        flat[np.arange(b), c] = x0 + step
+        flat[b + np.arange(b), c] = x0 - step
+        v = values(Xb)
+        d[a:a + b] = (v[:b] - v[b:]) / (2 * step)
+    cols = (3 * vertices[sel][:, None] + np.arange(3)).reshape(-1)
+    return r, np.tile(np.arange(k), len(cols)), np.repeat(cols, k), d.reshape(-1)
 
 
 def central_difference_jacobian(value, X, vertices, step: float, movable=None):

@@ -79,32 +79,36 @@ def closed_strips(mesh: QuadMesh) -> list:
 
 
 def _side_weights(Q):
-    """``(k, 4, 3)`` homogeneous weights of each side of ``Q: (k, 3, 3, 4)`` (corner s -> s+1)."""
+    """``(..., k, 4, 3)`` homogeneous weights of each side of ``Q: (..., k, 3, 3, 4)`` (corner s ->
+    s+1)."""
     w = Q[..., 3]
-    return np.stack([w[:, :, 0], w[:, 2, :], w[:, ::-1, 2], w[:, 0, ::-1]], axis=1)
+    return np.stack([w[..., :, 0], w[..., 2, :], w[..., ::-1, 2], w[..., 0, ::-1]], axis=-2)
 
 
-def strip_parameter_closure(quads, t1, t2, sides, next_sides, t: float = 0.5) -> float:
+def strip_parameter_closure(quads, t1, t2, sides, next_sides, t: float = 0.5):
     """The parameter ``t`` on the first face's strip direction carried once round a closed strip,
     minus ``t``.  ``quads: (k, 4, 3)``, ``t1, t2: (k, 3)`` the corner-0 tangents of the strip's
     faces; ``sides: (k,)`` the side each face is left through, ``next_sides: (k,)`` the side of
-    the next face on the same edge.  Same rule as the panel layout."""
+    the next face on the same edge.  Same rule as the panel layout.  Leading axes (a batch of
+    positions: ``quads: (..., k, 4, 3)``) give ``(...)`` closures; no leading axis, a float."""
     Q, _, _ = cyclide_control_nets(quads, t1, t2)
     ew = _side_weights(Q)
     k = len(sides)
-    p = np.array([0.0, t, 1.0])
+    lead = np.shape(quads)[:-3]
+    p = np.broadcast_to(np.array([0.0, t, 1.0]), lead + (3,))
     s0 = int(sides[0])
-    P = p if s0 in (0, 1) else 1.0 - p[::-1]                  # in face 0's direction
+    P = p if s0 in (0, 1) else 1.0 - p[..., ::-1]            # in face 0's direction
     for j in range(k):
         side, gs = int(sides[j]), int(next_sides[j])
-        x = P if side in (0, 1) else 1.0 - P[::-1]          # along the side left through
-        wx, wy = ew[j, side], ew[(j + 1) % k, gs][::-1]
-        rho = np.sqrt((wy[2] / wy[0]) / (wx[2] / wx[0]))
+        x = P if side in (0, 1) else 1.0 - P[..., ::-1]     # along the side left through
+        wx, wy = ew[..., j, side, :], ew[..., (j + 1) % k, gs, :][..., ::-1]
+        rho = np.sqrt((wy[..., 2] / wy[..., 0]) / (wx[..., 2] / wx[..., 0]))[..., None]
         tau = x / (x + rho * (1.0 - x))
-        tg = (1.0 - tau)[::-1]
-        P = tg if gs in (0, 1) else 1.0 - tg[::-1]
-    back = P if s0 in (0, 1) else 1.0 - P[::-1]
-    return float(back[1] - t)
+        tg = (1.0 - tau)[..., ::-1]
+        P = tg if gs in (0, 1) else 1.0 - tg[..., ::-1]
+    back = P if s0 in (0, 1) else 1.0 - P[..., ::-1]
+    out = back[..., 1] - t
+    return float(out) if not lead else out
 
 
 class StripClosureConstraint:
@@ -131,11 +135,18 @@ class StripClosureConstraint:
         if not len(pf):
             verts.append(mesh.faces[int(seed_face)])
         self.vertices = np.unique(np.concatenate(verts))
+        self.strip_l, self.path_l = self.strip.local(self.vertices), self.path.local(self.vertices)
+        self.fv_l = np.searchsorted(self.vertices, self.fv)
+
+    def values(self, Xl) -> np.ndarray:
+        """``(..., 1)``: the closure for positions ``Xl: (..., p, 3)`` of :attr:`vertices`."""
+        F = self.path_l.A(Xl) @ self.seed @ self.path_l.B
+        Fs = self.strip_l.chain_frames(Xl, F)
+        c = strip_parameter_closure(Xl[..., self.fv_l, :], Fs[..., :, 0], Fs[..., :, 1], self.sides,
+                                    self.next_sides)
+        return np.asarray(c, dtype=float)[..., None]
 
     def value(self, X) -> np.ndarray:
-        F = self.path.A(X) @ self.seed @ self.path.B
-        Fs = self.strip.chain_frames(X, F)
-        return np.array([strip_parameter_closure(X[self.fv], Fs[:, :, 0], Fs[:, :, 1], self.sides,
-                                                 self.next_sides)])
+        return self.values(np.asarray(X, dtype=float)[self.vertices])
 
     jacobian = CapConstraint.jacobian
