@@ -151,14 +151,20 @@ def _default_tangent(mesh: QuadMesh, face: int, k: int, n) -> np.ndarray:
 def _corner_left(quads, k):
     """Left factor ``L_k: (..., m, 3, 3)`` with ``F_k = L_k F_0 P^k`` for corner ``k`` (0..3) of
     every face of ``quads: (..., m, 4, 3)`` (``k: (m,)`` int; leading axes: a batch of vertex
-    positions, as the openings' Jacobians evaluate them)."""
+    positions, as the openings' Jacobians evaluate them): ``H(v1 - v0)`` for corner 1,
+    ``H(v2 - v1) H(v1 - v0)`` for corner 2, ``H(v3 - v0)`` for corner 3, the identity for 0."""
     q = np.asarray(quads, dtype=float)
-    k = np.asarray(k)[..., None, None]
-    h01 = reflection_matrices(unit(q[..., 1, :] - q[..., 0, :]))
-    h03 = reflection_matrices(unit(q[..., 3, :] - q[..., 0, :]))
-    h12 = reflection_matrices(unit(q[..., 2, :] - q[..., 1, :]))
-    eye = np.broadcast_to(np.eye(3), h01.shape)
-    return np.where(k == 1, h01, np.where(k == 3, h03, np.where(k == 2, h12 @ h01, eye)))
+    m = q.shape[-3]
+    k = np.broadcast_to(np.asarray(k), (m,))
+    far = np.where(k == 3, 3, 1)                                   # the first reflection's edge 0 -> far
+    L = reflection_matrices(unit(q[..., np.arange(m), far, :] - q[..., 0, :]))
+    two = k == 2
+    if two.any():
+        L[..., two, :, :] = reflection_matrices(unit(q[..., two, 2, :] - q[..., two, 1, :])) @ L[..., two, :, :]
+    zero = k == 0
+    if zero.any():
+        L[..., zero, :, :] = np.eye(3)
+    return L
 
 
 def _parity(k):
