@@ -33,7 +33,7 @@ import numpy as np
 
 from ..frames import SWAP, _corner_left
 from ..mesh import QuadMesh
-from ..openings.holonomy import Crossings, central_difference_jacobian
+from ..openings.holonomy import Crossings, batched_central_difference_jacobian
 
 __all__ = ["RegionTree", "region_tree", "CutTransport", "SeamMatchingConstraint", "corner0_matrix"]
 
@@ -136,7 +136,9 @@ def corner0_matrix(mesh: QuadMesh, face: int, corner: int, Fk, X=None) -> np.nda
 
 
 def _corner_frame(X, face_vertices, corner: int, F0) -> np.ndarray:
-    L = _corner_left(X[face_vertices][None], np.array([corner]))[0]
+    """The frame ``(..., 3, 3)`` at ``corner`` of the face ``face_vertices: (4,)`` whose corner-0
+    frame is ``F0``, for positions ``X: (..., n, 3)``."""
+    L = _corner_left(X[..., face_vertices, :][..., None, :, :], np.array([corner]))[..., 0, :, :]
     Fk = L @ F0
     return Fk @ SWAP if corner % 2 else Fk
 
@@ -169,17 +171,26 @@ class SeamMatchingConstraint:
             self.sides_.append((c, mesh.faces[f], corner, col))
             verts += [c.vertices, mesh.faces[f]]
         self.vertices = np.unique(np.concatenate(verts)).astype(np.int64)
+        self.sides_l = [(c.local(self.vertices), np.searchsorted(self.vertices, fv), corner, col)
+                        for c, fv, corner, col in self.sides_]
 
     def tangents(self, X) -> tuple[np.ndarray, np.ndarray]:
+        return self._tangents(np.asarray(X, dtype=float)[..., self.vertices, :])
+
+    def _tangents(self, Xl):
         out = []
-        for c, fv, corner, col in self.sides_:
-            F0 = c.A(X) @ self.seed @ c.B
-            out.append(_corner_frame(X, fv, corner, F0)[:, col])
+        for c, fv, corner, col in self.sides_l:
+            F0 = c.A(Xl) @ self.seed @ c.B
+            out.append(_corner_frame(Xl, fv, corner, F0)[..., :, col])
         return out[0], out[1]
 
-    def value(self, X) -> np.ndarray:
-        t0, t1 = self.tangents(X)
+    def values(self, Xl) -> np.ndarray:
+        """``(..., 3)``: the rows for the positions ``Xl: (..., p, 3)`` of :attr:`vertices`."""
+        t0, t1 = self._tangents(Xl)
         return t0 - t1
 
+    def value(self, X) -> np.ndarray:
+        return self.values(np.asarray(X, dtype=float)[self.vertices])
+
     def jacobian(self, X, movable=None):
-        return central_difference_jacobian(self.value, X, self.vertices, self.step, movable)
+        return batched_central_difference_jacobian(self.values, X, self.vertices, self.step, movable)
