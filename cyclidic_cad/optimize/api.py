@@ -412,9 +412,12 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
     stop_reason = ""
     rc = constraint_value(X, A)
     E = float(rc @ rc + np.sum(soft(X, sc) ** 2))
+    linearised = None   # (rc, J) at the current (X, A): a rejected step leaves them as they were
     while not ok and it < max_iter:
         it += 1
-        rc, J = constraints(X, A)
+        if linearised is None:
+            linearised = constraints(X, A)
+        rc, J = linearised
         rs = soft(X, sc)
         E = float(rc @ rc + rs @ rs)
         Jx = (J[:, :3 * n] @ T).tocsr()
@@ -451,6 +454,7 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
                             factorizations=solver.factorizations, pcg=solver.pcg_iterations))
         if rho > 1e-4 and np.isfinite(En):
             X, A = Xn, An
+            linearised = None
             lm.accept(rho)
             fr, vr, ok = measure(X)
             rel = actual / max(E, 1e-300)
