@@ -44,7 +44,7 @@ import numpy as np
 from ..arcs import arc_middle, arc_points
 from ..frames import corner_frames
 from ..mesh import QuadMesh
-from .holonomy import Crossings, batched_central_difference_jacobian, seed_path
+from .holonomy import Crossings, path_split_jacobian, seed_path
 
 __all__ = ["Cap", "loop_sides", "fit_cap", "fit_sphere", "fit_plane", "CapConstraint", "CAP_KINDS"]
 
@@ -198,15 +198,22 @@ class CapConstraint:
         self.vertices = np.unique(np.concatenate(verts))
         self.ring_l, self.path_l = self.ring.local(self.vertices), self.path.local(self.vertices)
         self.fv_l = np.searchsorted(self.vertices, mesh.faces[fs])             # (L, 4)
+        self.own = np.union1d(self.ring_l.vertices, self.fv_l.reshape(-1))
+        self.path_vertices = self.path_l.vertices
 
     def points(self, X) -> np.ndarray:
         """``(2L, 3)``: loop vertices then arc midpoints for positions ``X: (n, 3)``."""
         X = np.asarray(X, dtype=float)
         return self._points(X[..., self.vertices, :])
 
-    def _points(self, Xl) -> np.ndarray:
-        """:meth:`points` from the positions ``Xl: (..., p, 3)`` of :attr:`vertices` only."""
-        F = self.path_l.A(Xl) @ self.seed @ self.path_l.B
+    def frame_of(self, Xl) -> np.ndarray:
+        """``(..., 3, 3)``: the ring's first frame, carried from the seed along the path."""
+        return self.path_l.A(Xl) @ self.seed @ self.path_l.B
+
+    def _points(self, Xl, F=None) -> np.ndarray:
+        """:meth:`points` from the positions ``Xl: (..., p, 3)`` of :attr:`vertices` only (and the
+        ring's first frame ``F``, default :meth:`frame_of`)."""
+        F = self.frame_of(Xl) if F is None else F
         F0 = self.ring_l.chain_frames(Xl, F)[..., self.chain_index, :, :]    # (..., L, 3, 3)
         q = Xl[..., self.fv_l, :]                                             # (..., L, 4, 3)
         cf = corner_frames(q, F0)                                             # (..., L, 4, 3, 3)
@@ -222,7 +229,11 @@ class CapConstraint:
 
     def values(self, Xl) -> np.ndarray:
         """``(..., 2L)``: the rows for positions ``Xl: (..., p, 3)`` of :attr:`vertices`."""
-        P = self._points(Xl)
+        return self.rows_of(Xl, self.frame_of(Xl))
+
+    def rows_of(self, Xl, F) -> np.ndarray:
+        """``(..., 2L)``: the rows for positions ``Xl`` and the ring's first frame ``F``."""
+        P = self._points(Xl, F)
         size = np.linalg.norm(P - P.mean(axis=-2)[..., None, :], axis=-1).max(axis=-1)
         d, _ = _distances(P, self.kind, loop=len(self.fs))
         return d / size[..., None]
@@ -232,6 +243,7 @@ class CapConstraint:
 
     def jacobian(self, X, movable=None):
         """``(r, rows, cols, vals)``: the rows and their central differences with respect to the
-        coordinates of :attr:`vertices` (``movable: (n,) bool`` restricts them), every perturbed
-        position evaluated in one batch (:func:`~.holonomy.batched_central_difference_jacobian`)."""
-        return batched_central_difference_jacobian(self.values, X, self.vertices, self.step, movable)
+        coordinates of :attr:`vertices` (``movable: (n,) bool`` restricts them), in batches, the
+        path's vertices through the frame it carries (:func:`~.holonomy.path_split_jacobian`)."""
+        return path_split_jacobian(self.rows_of, self.frame_of, X, self.vertices, self.own, self.path_vertices,
+                                   self.step, movable)

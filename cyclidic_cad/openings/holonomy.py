@@ -39,7 +39,7 @@ from ..frames import SWAP, _corner_left, _parity, crease_matrix
 from ..mesh import QuadMesh
 
 __all__ = ["Crossings", "seed_path", "HolonomyConstraint", "loop_factors", "rotation_angle_axis",
-           "central_difference_jacobian", "batched_central_difference_jacobian"]
+           "central_difference_jacobian", "batched_central_difference_jacobian", "path_split_jacobian"]
 
 
 class Crossings:
@@ -192,16 +192,25 @@ class HolonomyConstraint:
         if not len(pf):
             self.vertices = np.union1d(self.vertices, mesh.faces[self.seed_face])
         self.loop_l, self.path_l = self.loop.local(self.vertices), self.path.local(self.vertices)
+        self.own, self.path_vertices = self.loop_l.vertices, self.path_l.vertices
 
     def frame(self, X) -> np.ndarray:
         """``(3, 3)``: corner-0 frame of the ring's first face."""
         return self.path.A(X) @ self.seed @ self.path.B
 
+    def frame_of(self, Xl) -> np.ndarray:
+        """``(..., 3, 3)``: :meth:`frame` from the positions ``Xl: (..., p, 3)`` of :attr:`vertices`."""
+        return self.path_l.A(Xl) @ self.seed @ self.path_l.B
+
+    def rows_of(self, Xl, F) -> np.ndarray:
+        """``(..., 9)``: ``A_loop F B_loop - F`` for the ring's first frame ``F: (..., 3, 3)``."""
+        R = self.loop_l.A(Xl) @ F @ self.loop_l.B - F
+        return R.reshape(R.shape[:-2] + (9,))
+
     def values(self, Xl) -> np.ndarray:
         """``(..., 9)``: ``A_loop F B_loop - F`` for the positions ``Xl: (..., p, 3)`` of
         :attr:`vertices` (leading axes: a batch)."""
-        F = self.path_l.A(Xl) @ self.seed @ self.path_l.B
-        return (self.loop_l.A(Xl) @ F @ self.loop_l.B - F).reshape(F.shape[:-2] + (9,))
+        return self.rows_of(Xl, self.frame_of(Xl))
 
     def value(self, X) -> np.ndarray:
         """``(9,)``: ``A_loop F B_loop - F`` for positions ``X: (n, 3)``."""
@@ -210,8 +219,10 @@ class HolonomyConstraint:
     def jacobian(self, X, movable=None):
         """``(r (9,), rows, cols, vals)``: residual and central-difference derivatives with respect
         to the coordinates (column ``3 v + i``) of the ring's and path's vertices (``movable: (n,)
-        bool`` restricts them), every perturbed position in one batch."""
-        return batched_central_difference_jacobian(self.values, X, self.vertices, self.step, movable)
+        bool`` restricts them), in batches, the path's vertices through the frame it carries
+        (:func:`path_split_jacobian`)."""
+        return path_split_jacobian(self.rows_of, self.frame_of, X, self.vertices, self.own, self.path_vertices,
+                                   self.step, movable)
 
     def residual(self, X) -> float:
         """``max |value(X)|``."""
@@ -241,15 +252,68 @@ def batched_central_difference_jacobian(values, X, vertices, step: float, movabl
     for a in range(0, len(local), batch):
         c = local[a:a + batch]
         b = len(c)
-        Xb = np.broadcast_to(Xl, (2 * b,) + Xl.shape).copy()
-        flat = Xb.reshape(2 * b, -1)
-        x0 = Xl.reshape(-1)[c]
-        flat[np.arange(b), c] = x0 + step
-        flat[b + np.arange(b), c] = x0 - step
-        v = values(Xb)
+        v = values(_perturbed(Xl, c, step))
         d[a:a + b] = (v[:b] - v[b:]) / (2 * step)
     cols = (3 * vertices[sel][:, None] + np.arange(3)).reshape(-1)
     return r, np.tile(np.arange(k), len(cols)), np.repeat(cols, k), d.reshape(-1)
+
+
+def _perturbed(Xl, local, step):
+    """``(2b, p, 3)``: ``Xl`` with each coordinate of ``local: (b,)`` (flat indices) moved by
+    ``+step`` (first ``b``) and ``-step`` (last ``b``)."""
+    b = len(local)
+    Xb = np.broadcast_to(Xl, (2 * b,) + Xl.shape).copy()
+    flat = Xb.reshape(2 * b, -1)
+    x0 = Xl.reshape(-1)[local]
+    flat[np.arange(b), local] = x0 + step
+    flat[b + np.arange(b), local] = x0 - step
+    return Xb
+
+
+def path_split_jacobian(rows_of, frame_of, X, vertices, own, path, step: float, movable=None,
+                        batch: int = BATCH):
+    """The Jacobian of rows that see the positions in two ways: ``rows_of(Xl, F) -> (..., k)``
+    reads the positions ``Xl: (..., p, 3)`` of ``vertices: (p,)`` at the local indices ``own`` and a
+    frame ``F = frame_of(Xl): (..., 3, 3)`` carried from the seed along a path of faces, which reads
+    only the local indices ``path``.  By the chain rule
+
+        d rows / dx = (d rows / dx at fixed F) + sum_e (d rows / d F_e) (d F_e / dx),
+
+    each factor by central differences of step ``step``, in batches: the expensive rows are
+    differenced over ``own`` and the nine entries of ``F`` only, the path's frame (a product of
+    reflections) over ``path``.  Returns ``(r, rows, cols, vals)`` as
+    :func:`batched_central_difference_jacobian` does."""
+    X = np.asarray(X, dtype=float)
+    vertices = np.asarray(vertices, dtype=np.int64)
+    Xl = X[vertices]
+    F0 = frame_of(Xl)
+    r = rows_of(Xl, F0)
+    k = len(r)
+    keep = np.ones(len(vertices), bool) if movable is None else np.asarray(movable)[vertices]
+    own = np.asarray(own, dtype=np.int64)[keep[own]]
+    path = np.asarray(path, dtype=np.int64)[keep[path]]
+    cols = np.union1d(own, path)
+    J = np.zeros((len(cols), 3, k))                          # per local vertex and coordinate
+    coords = (3 * own[:, None] + np.arange(3)).reshape(-1)
+    for a in range(0, len(coords), batch):                    # at fixed F
+        c = coords[a:a + batch]
+        v = rows_of(_perturbed(Xl, c, step), F0)
+        np.add.at(J, (np.searchsorted(cols, c // 3), c % 3), (v[:len(c)] - v[len(c):]) / (2 * step))
+    if len(path):
+        E = np.eye(9).reshape(9, 3, 3) * step
+        Fb = np.concatenate([F0 + E, F0 - E])                  # (18, 3, 3)
+        v = rows_of(np.broadcast_to(Xl, (18,) + Xl.shape), Fb)
+        dgdF = (v[:9] - v[9:]) / (2 * step)                    # (9, k)
+        pc = (3 * path[:, None] + np.arange(3)).reshape(-1)
+        for a in range(0, len(pc), batch):                      # the path's frame
+            c = pc[a:a + batch]
+            Fp = frame_of(_perturbed(Xl, c, step))
+            dF = ((Fp[:len(c)] - Fp[len(c):]) / (2 * step)).reshape(len(c), 9)
+            np.add.at(J, (np.searchsorted(cols, c // 3), c % 3), dF @ dgdF)
+    gcols = (3 * vertices[cols][:, None] + np.arange(3)).reshape(-1)
+    if not len(gcols):
+        return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    return r, np.tile(np.arange(k), len(gcols)), np.repeat(gcols, k), J.reshape(-1)
 
 
 def central_difference_jacobian(value, X, vertices, step: float, movable=None):

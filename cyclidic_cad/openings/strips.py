@@ -137,10 +137,19 @@ class StripClosureConstraint:
         self.vertices = np.unique(np.concatenate(verts))
         self.strip_l, self.path_l = self.strip.local(self.vertices), self.path.local(self.vertices)
         self.fv_l = np.searchsorted(self.vertices, self.fv)
+        self.own = np.union1d(self.strip_l.vertices, self.fv_l.reshape(-1))
+        self.path_vertices = self.path_l.vertices
+
+    def frame_of(self, Xl) -> np.ndarray:
+        """``(..., 3, 3)``: the strip's first frame, carried from the seed along the path."""
+        return self.path_l.A(Xl) @ self.seed @ self.path_l.B
 
     def values(self, Xl) -> np.ndarray:
         """``(..., 1)``: the closure for positions ``Xl: (..., p, 3)`` of :attr:`vertices`."""
-        F = self.path_l.A(Xl) @ self.seed @ self.path_l.B
+        return self.rows_of(Xl, self.frame_of(Xl))
+
+    def rows_of(self, Xl, F) -> np.ndarray:
+        """``(..., 1)``: the closure for positions ``Xl`` and the strip's first frame ``F``."""
         Fs = self.strip_l.chain_frames(Xl, F)
         c = strip_parameter_closure(Xl[..., self.fv_l, :], Fs[..., :, 0], Fs[..., :, 1], self.sides,
                                     self.next_sides)

@@ -47,6 +47,9 @@ def _dense(jac, n):
 
 
 def test_the_batch_gives_the_loops_differences(case):
+    """The split Jacobian (rows differenced over their own vertices and the frame's nine entries,
+    the path's frame over the path) against the per-coordinate loop of the whole rows: the same
+    derivatives, up to the differences' own error (1e-7 of the largest entry)."""
     X, movable, cons = case
     kinds = set()
     for c in cons:
@@ -54,9 +57,20 @@ def test_the_batch_gives_the_loops_differences(case):
         r0, J0 = _dense(central_difference_jacobian(c.value, X, c.vertices, c.step, movable), len(X))
         r1, J1 = _dense(c.jacobian(X, movable), len(X))
         assert np.array_equal(r0, r1), c.name
-        assert np.abs(J1 - J0).max() <= 1e-12 * max(np.abs(J0).max(), 1.0), c.name
+        assert np.abs(J1 - J0).max() <= 1e-7 * max(np.abs(J0).max(), 1.0), c.name
         assert not J1[:, np.repeat(~movable, 3)].any(), c.name   # fixed vertices get no column
     assert {"HolonomyConstraint", "CapConstraint"} <= kinds
+
+
+def test_the_batched_differences_are_the_loops_bit_for_bit(case):
+    """``batched_central_difference_jacobian`` (one batch for all coordinates) is the loop's
+    formula: the same numbers exactly."""
+    from cyclidic_cad.openings.holonomy import batched_central_difference_jacobian
+    X, movable, cons = case
+    for c in cons:
+        r0, J0 = _dense(central_difference_jacobian(c.value, X, c.vertices, c.step, movable), len(X))
+        r1, J1 = _dense(batched_central_difference_jacobian(c.values, X, c.vertices, c.step, movable), len(X))
+        assert np.array_equal(r0, r1) and np.abs(J1 - J0).max() <= 1e-12 * max(np.abs(J0).max(), 1.0), c.name
 
 
 def test_the_jacobian_agrees_with_independent_differences(case):
