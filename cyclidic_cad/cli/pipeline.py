@@ -30,7 +30,7 @@ from ..errors import CyclidicInputError
 from ..mesh_io import NetSpec, read_source
 from ..net import CyclidicNet
 from ..tolerance import DEFAULT_TOLERANCE, Tolerance
-from .progress import Progress, status
+from .progress import Progress, iterations, status
 from .safety import OutputError, check_name, check_targets, child_dies_with_parent, commit
 
 __all__ = ["Source", "BuildOptions", "RemeshOptions", "load", "make_net", "measure_net", "build", "FORMATS", "parse_panels",
@@ -325,9 +325,10 @@ def _opened_source(src: Source, which, caps: str, tol, shrink: float | None = No
                                  parameter="openings")
     verts = None if isinstance(which, str) and which == "auto" else which
     t1 = time.perf_counter()
-    with status("circularizing with openings and frame closure"):
+    with status("circularizing with openings and frame closure") as note:
         res = build_openings(src.spec.mesh, verts, caps=None if caps == "none" else caps, tol=tol,
-                             max_opening=None if shrink is None else shrink / UNIT_METRES[src.spec.unit or "m"])
+                             max_opening=None if shrink is None else shrink / UNIT_METRES[src.spec.unit or "m"],
+                             progress=lambda *a: note.update(iterations(*a)))
     src.timings["openings"] = time.perf_counter() - t1
     if not res.converged:
         raise OpeningsBuildError(f"{src.path}: {res.message}", parameter="openings")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 import time
 
-__all__ = ["Progress", "status"]
+__all__ = ["Progress", "status", "iterations"]
 
 
 class Progress:
@@ -64,13 +64,34 @@ class status:
         self.label = label
 
     def __enter__(self):
+        self._width = len(self.label) + 8
         if self.enabled:
             self.stream.write(f"\r{self.label} ...")
             self.stream.flush()
         return self
 
+    def update(self, text: str) -> None:
+        """Show ``label: text`` on the line instead (a long step's progress)."""
+        if self.enabled:
+            line = f"{self.label}: {text}"
+            self.stream.write("\r" + line.ljust(self._width))
+            self._width = max(self._width, len(line))
+            self.stream.flush()
+
     def __exit__(self, *exc):
         if self.enabled:
-            self.stream.write("\r" + " " * (len(self.label) + 8) + "\r")
+            self.stream.write("\r" + " " * self._width + "\r")
             self.stream.flush()
         return False
+
+
+def iterations(it: int, budget: int, residual: float, seconds: float) -> str:
+    """An iterative solver's progress with a time estimate (the budget's upper bound at the
+    average time per iteration so far).
+
+    >>> iterations(12, 300, 3.2e-6, 24.0)
+    'iteration 12 of at most 300, residual 3.2e-06, 24 s (2.0 s each: at most 576 s more)'
+    """
+    each = seconds / max(it, 1)
+    return (f"iteration {it} of at most {budget}, residual {residual:.1e}, {seconds:.0f} s "
+            f"({each:.1f} s each: at most {each * max(budget - it, 0):.0f} s more)")

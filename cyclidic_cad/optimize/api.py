@@ -24,6 +24,7 @@ final residuals reach 1e-12 instead of a penalty method's compromise.  See
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -213,7 +214,7 @@ def _pattern_compatible(Q, faces, n, T):
 def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT_TOLERANCE, fixed=None,
              boundary: str = "free", closeness: float = 1.0, tangential: float = 0.1, fairness: float = 0.01,
              weights=None, max_iter: int = 200, target: float | None = None, angle_target: float | None = None,
-             min_edge: float = 0.5, raise_on_failure: bool = False, extra=()) -> OptimizeResult:
+             min_edge: float = 0.5, raise_on_failure: bool = False, extra=(), progress=None) -> OptimizeResult:
     """Move the vertices of ``mesh`` until it is circular / planar / conical.
 
     Parameters
@@ -260,6 +261,11 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         ``max |value| <= target`` for each (e.g.
         :class:`cyclidic_cad.openings.holonomy.HolonomyConstraint`, the frame closing around an
         opening).
+    progress:
+        Called after every iteration as ``progress(iteration, max_iter, residual, seconds)``:
+        ``residual`` the largest hard-constraint residual at the iteration's point (face rows and
+        ``extra`` rows alike, in the optimiser's units), ``seconds`` since the iterations began
+        (the command line shows it with a time estimate).
 
     Returns
     -------
@@ -413,6 +419,7 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
     rc = constraint_value(X, A)
     E = float(rc @ rc + np.sum(soft(X, sc) ** 2))
     linearised = None   # (rc, J) at the current (X, A): a rejected step leaves them as they were
+    t_start = time.perf_counter()
     while not ok and it < max_iter:
         it += 1
         if linearised is None:
@@ -449,6 +456,8 @@ def optimize(mesh: QuadMesh, mode: str = "circular", *, tol: Tolerance = DEFAULT
         pred = E - float(lin_c @ lin_c + np.sum(lin_s ** 2))
         actual = E - En
         rho = actual / pred if pred > 0 else -1.0
+        if progress is not None:
+            progress(it, max_iter, float(np.abs(rc).max()) if len(rc) else 0.0, time.perf_counter() - t_start)
         history.append(dict(iteration=it, energy=E, constraint=float(rc @ rc), rho=rho, lam=lm.lam, scale=sc,
                             step=float(np.abs(dz).max()) if len(dz) else 0.0, accepted=bool(rho > 1e-4),
                             factorizations=solver.factorizations, pcg=solver.pcg_iterations))
