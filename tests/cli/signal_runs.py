@@ -3,9 +3,11 @@
 The signal rule: from the program's first step to its last rename, a termination signal leaves
 either the complete outputs with exit 0, or nothing new with exit 128 + N and one line on
 standard error.  Only the interpreter's own start-up (before the first line of ``cyclidic_cad``
-runs and installs the handlers) is outside: a signal then takes its default action, which
-:func:`signal_run` reports as ``"startup"`` after checking, from ``/proc/PID/status``, that the
-process did not catch the signal yet when it was sent.
+runs and installs the handlers) is outside: a signal then takes the interpreter's own action (the
+default action for SIGTERM and SIGHUP; for SIGINT Python's ``KeyboardInterrupt`` and its
+traceback), which :func:`signal_run` reports as ``"startup"`` after checking, from
+``/proc/PID/status``, that the program's handlers were not in place when it was sent (SIGTERM not
+caught yet: the program installs its three handlers together; Python itself catches only SIGINT).
 
 Used by ``tests/cli/test_signal_rule.py`` (a few dozen times) and ``bench/bench_signals.py``
 (the 200-run campaign).
@@ -46,7 +48,7 @@ def signal_run(out_dir: str, sig: int, delay: float, args=BUILD, files=FILES) ->
     proc = subprocess.Popen([sys.executable, "-m", "cyclidic_cad.cli", *args, "--out", out_dir], cwd=ROOT, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     time.sleep(delay)
-    caught = catches(proc.pid, sig)
+    caught = catches(proc.pid, signal.SIGTERM)   # the program's handlers are in place
     sent = proc.poll() is None
     if sent:
         proc.send_signal(sig)
@@ -59,6 +61,9 @@ def signal_run(out_dir: str, sig: int, delay: float, args=BUILD, files=FILES) ->
         r["verdict"] = f"broken: {why}"
         return r
 
+    if sent and not caught and proc.returncode != 0 and not names:
+        r["verdict"] = "startup"  # the interpreter's own start-up, before the program's handlers
+        return r
     if "Traceback" in err:
         return broken("a traceback")
     if any(n.endswith(".part") or n.startswith(".") for n in names):
@@ -78,9 +83,6 @@ def signal_run(out_dir: str, sig: int, delay: float, args=BUILD, files=FILES) ->
         if len(lines) != 1 or "interrupted" not in lines[0]:
             return broken(f"exit {proc.returncode} with {len(lines)} lines on stderr: {err!r}")
         r["verdict"] = "nothing"
-        return r
-    if proc.returncode == -sig and not caught and not names:
-        r["verdict"] = "startup"  # the interpreter's own start-up, before any line of ours ran
         return r
     return broken(f"exit status {proc.returncode}")
 

@@ -35,8 +35,8 @@ def test_a_signal_at_any_time_leaves_everything_or_nothing(tmp_path, build_secon
     delay = build_seconds * (k + 0.5) / 11.0 if k else 0.03
     r = signal_run(str(tmp_path / "out"), SIGNALS[k % 3], delay)
     assert not r["verdict"].startswith("broken"), r
-    if r["verdict"] == "startup":   # only before the first line of cyclidic_cad: the first ~50 ms
-        assert delay < 0.2, r
+    if r["verdict"] == "startup":   # only before the program's handlers: the interpreter's start-up
+        assert delay < 0.3, r
 
 
 def _program(code: str, tmp_path):
