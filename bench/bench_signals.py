@@ -5,7 +5,8 @@ check) are each sent SIGTERM, SIGINT or SIGHUP at a time drawn uniformly from ze
 the build's own duration (measured first, in the same run).  Each outcome is judged by
 ``tests/cli/signal_runs.py``: "complete" (exit 0, every file, the report listing them),
 "nothing" (exit 128 + N, no new file, one line), "startup" (the interpreter's start-up, before
-the first line of cyclidic_cad: the default action, nothing written) or "broken".
+the program's handlers were in place: the interpreter's own action, nothing written) or
+"broken".
 
 Run: ``python bench/bench_signals.py [RUNS] [SEED]`` (default 200 runs, seed 28; prints the counts
 and any broken run, writes bench/results.json key "signals").
@@ -52,7 +53,8 @@ def main(runs=200, seed=28):
         shutil.rmtree(work, ignore_errors=True)
     print(f"{runs} runs over a {build:.2f} s build: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
     if startup:
-        print(f"start-up window: signals at {min(startup) * 1e3:.0f}-{max(startup) * 1e3:.0f} ms took the default action")
+        print(f"start-up window: signals at {min(startup) * 1e3:.0f}-{max(startup) * 1e3:.0f} ms came before the program's "
+              "handlers (the interpreter's own action)")
     record("signals", {"runs": runs, "seed": seed, "build_s": build, "counts": dict(counts), "broken": broken,
                        "startup_delays_s": startup})
     return 1 if broken else 0
