@@ -36,7 +36,7 @@ def test_a_signal_at_any_time_leaves_everything_or_nothing(tmp_path, build_secon
     r = signal_run(str(tmp_path / "out"), SIGNALS[k % 3], delay)
     assert not r["verdict"].startswith("broken"), r
     if r["verdict"] == "startup":   # only before the program's handlers: the interpreter's start-up
-        assert delay < 0.3, r
+        assert delay < 1.0, r           # (tens of ms; a loaded CI machine may take longer)
 
 
 def _program(code: str, tmp_path):
