@@ -39,7 +39,7 @@ from ..frames import SWAP, _corner_left, _parity, crease_matrix
 from ..mesh import QuadMesh
 
 __all__ = ["Crossings", "seed_path", "HolonomyConstraint", "loop_factors", "rotation_angle_axis",
-           "central_difference_jacobian", "batched_central_difference_jacobian", "path_split_jacobian"]
+           "batched_central_difference_jacobian", "path_split_jacobian"]
 
 
 class Crossings:
@@ -195,8 +195,8 @@ class HolonomyConstraint:
         self.own, self.path_vertices = self.loop_l.vertices, self.path_l.vertices
 
     def frame(self, X) -> np.ndarray:
-        """``(3, 3)``: corner-0 frame of the ring's first face."""
-        return self.path.A(X) @ self.seed @ self.path.B
+        """``(3, 3)``: corner-0 frame of the ring's first face for positions ``X: (n, 3)``."""
+        return self.frame_of(np.asarray(X, dtype=float)[self.vertices])
 
     def frame_of(self, Xl) -> np.ndarray:
         """``(..., 3, 3)``: :meth:`frame` from the positions ``Xl: (..., p, 3)`` of :attr:`vertices`."""
@@ -234,9 +234,11 @@ BATCH = 256
 
 
 def batched_central_difference_jacobian(values, X, vertices, step: float, movable=None, batch: int = BATCH):
-    """:func:`central_difference_jacobian` — the same differences, ``(value(X + h e) - value(X - h
-    e)) / 2h`` for every coordinate of ``vertices`` — with all the perturbed positions evaluated
-    together: ``values(Xl: (B, p, 3)) -> (B, k)`` takes the positions of ``vertices: (p,)`` only,
+    """``(r (k,), rows, cols, vals)``: rows ``values`` and their central differences
+    ``(value(X + h e) - value(X - h e)) / 2h`` for every coordinate (column ``3 v + i``) of
+    ``vertices`` (restricted to ``movable: (n,) bool``) — the form
+    :func:`cyclidic_cad.optimize.optimize` takes for its ``extra`` constraints — with all the
+    perturbed positions evaluated together: ``values(Xl: (B, p, 3)) -> (B, k)`` takes the positions of ``vertices: (p,)`` only,
     ``batch`` of them per call.  The per-vertex loop made one Python-level evaluation per
     coordinate and sign (80 % of an openings build's time, issue 25)."""
     X = np.asarray(X, dtype=float)
@@ -244,7 +246,7 @@ def batched_central_difference_jacobian(values, X, vertices, step: float, movabl
     Xl = X[vertices]
     r = values(Xl)
     sel = np.arange(len(vertices)) if movable is None else np.nonzero(movable[vertices])[0]
-    local = (3 * sel[:, None] + np.arange(3)).reshape(-1)         # the loop version's order
+    local = (3 * sel[:, None] + np.arange(3)).reshape(-1)
     k = len(r)
     if not len(local):
         return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
@@ -314,29 +316,3 @@ def path_split_jacobian(rows_of, frame_of, X, vertices, own, path, step: float, 
     if not len(gcols):
         return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
     return r, np.tile(np.arange(k), len(gcols)), np.repeat(gcols, k), J.reshape(-1)
-
-
-def central_difference_jacobian(value, X, vertices, step: float, movable=None):
-    """``(r (k,), rows, cols, vals)`` of a few hard constraint rows ``value(X) -> (k,)``: the
-    residual and its central-difference derivatives with respect to the coordinates (column
-    ``3 v + i``) of ``vertices`` (restricted to ``movable: (n,) bool`` if given) — the form
-    :func:`cyclidic_cad.optimize.optimize` takes for its ``extra`` constraints."""
-    r = value(X)
-    vs = vertices if movable is None else vertices[movable[vertices]]
-    Xp = np.array(X, dtype=float, copy=True)
-    cols, vals = [], []
-    for v in vs:
-        for i in range(3):
-            x0 = Xp[v, i]
-            Xp[v, i] = x0 + step
-            rp = value(Xp)
-            Xp[v, i] = x0 - step
-            rm = value(Xp)
-            Xp[v, i] = x0
-            cols.append(3 * int(v) + i)
-            vals.append((rp - rm) / (2 * step))
-    if not cols:
-        return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
-    k = len(r)
-    return (r, np.tile(np.arange(k), len(cols)), np.repeat(np.array(cols, dtype=np.int64), k),
-            np.array(vals).reshape(-1))

@@ -12,11 +12,36 @@ from cyclidic_cad.frames import _corner_left, corner_frames
 from cyclidic_cad.openings import make_openings
 from cyclidic_cad.openings.build import seed_frame
 from cyclidic_cad.openings.caps import CapConstraint
-from cyclidic_cad.openings.holonomy import HolonomyConstraint, central_difference_jacobian
+from cyclidic_cad.openings.holonomy import HolonomyConstraint
 from cyclidic_cad.openings.strips import StripClosureConstraint, closed_strips
 from cyclidic_cad.openings.testmeshes import cube_sphere_dome, torus_corner3
 from cyclidic_cad.patches import cyclide_control_nets
 from cyclidic_cad.tolerance import DEFAULT_TOLERANCE
+
+
+def central_difference_jacobian(value, X, vertices, step: float, movable=None):
+    """The reference: the per-coordinate loop of central differences the library used before
+    issue 25 (one evaluation of ``value(X) -> (k,)`` per coordinate and sign), as
+    ``(r, rows, cols, vals)``."""
+    r = value(X)
+    vs = vertices if movable is None else vertices[movable[vertices]]
+    Xp = np.array(X, dtype=float, copy=True)
+    cols, vals = [], []
+    for v in vs:
+        for i in range(3):
+            x0 = Xp[v, i]
+            Xp[v, i] = x0 + step
+            rp = value(Xp)
+            Xp[v, i] = x0 - step
+            rm = value(Xp)
+            Xp[v, i] = x0
+            cols.append(3 * int(v) + i)
+            vals.append((rp - rm) / (2 * step))
+    if not cols:
+        return r, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    k = len(r)
+    return (r, np.tile(np.arange(k), len(cols)), np.repeat(np.array(cols, dtype=np.int64), k),
+            np.array(vals).reshape(-1))
 
 
 def _constraints(mesh):
